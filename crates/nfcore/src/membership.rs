@@ -1,0 +1,434 @@
+//! Membership functions: the LR form (12)-(14) of the paper and the robot example's Gaussian and sigmoids.
+//!
+//! ```text
+//! A(s) = L((c − s) / a_L)   for s ≤ c                                  (12), (13)
+//!        R((s − c) / a_R)   for s > c,        L = R = one shape of (14):
+//!
+//! TYPE I    max(0, 1 − |x|^b)        L⁻¹(A) = (1 − A)^(1/b)
+//! TYPE II   exp(−|x|^b)              L⁻¹(A) = (−ln A)^(1/b)
+//! TYPE III  1 / (1 + |x|^b)          L⁻¹(A) = (1/A − 1)^(1/b)
+//! TYPE IV   a3 x³ + a2 x² + a1 x + a0 on |x| ≤ 1, 0 beyond (a0 = 1, non-increasing on [0, 1])
+//! ```
+//!
+//! The inverse shape `L⁻¹` is what the LMOM implication (16) needs to locate an α-cut; TYPE IV inverts by
+//! bisection. `b = 1` and `b = 2` take fast paths without `powf`.
+
+use crate::error::{Error, Result, finite, positive};
+use crate::real::Real;
+
+/// The shape function `L = R` of an LR set, (14).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape<T> {
+    /// TYPE I, `max(0, 1 − |x|^b)`: compact support; `b = 1` is the triangle.
+    TypeI {
+        /// Curvature `b > 0`.
+        b: T,
+    },
+    /// TYPE II, `exp(−|x|^b)`: `b = 2` is the Gaussian.
+    TypeII {
+        /// Curvature `b > 0`.
+        b: T,
+    },
+    /// TYPE III, `1 / (1 + |x|^b)`: the paper's choice, with `b = 2` in (23).
+    TypeIII {
+        /// Curvature `b > 0`.
+        b: T,
+    },
+    /// TYPE IV, the cubic `a3 x³ + a2 x² + a1 x + 1` on `|x| ≤ 1` and 0 beyond. The coefficients must make it
+    /// non-increasing on `[0, 1]` with `L(1) ≥ 0`; `(2, −3, 0)` is the smoothstep.
+    TypeIV {
+        /// Cubic coefficient.
+        a3: T,
+        /// Quadratic coefficient.
+        a2: T,
+        /// Linear coefficient.
+        a1: T,
+    },
+}
+
+impl<T: Real> Shape<T> {
+    /// Checks the parameters: `b > 0` and finite; for TYPE IV finite coefficients, non-increasing on `[0, 1]`
+    /// and `L(1) ≥ 0`.
+    ///
+    /// # Errors
+    /// [`Error::NonPositive`] or [`Error::NonFinite`] naming `b`, [`Error::Inconsistent`] for a TYPE IV cubic
+    /// that is not a valid shape.
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Shape::TypeI { b } | Shape::TypeII { b } | Shape::TypeIII { b } => positive("shape b", b).map(|_| ()),
+            Shape::TypeIV { a3, a2, a1 } => {
+                finite("shape a3", a3)?;
+                finite("shape a2", a2)?;
+                finite("shape a1", a1)?;
+                let slope = |x: T| T::lit(3.0) * a3 * x * x + T::lit(2.0) * a2 * x + a1;
+                // The derivative is a quadratic: its maximum on [0, 1] is at an end or at the vertex.
+                let mut max_slope = slope(T::zero()).max(slope(T::one()));
+                if a3 != T::zero() {
+                    let vertex = -a2 / (T::lit(3.0) * a3);
+                    if vertex > T::zero() && vertex < T::one() {
+                        max_slope = max_slope.max(slope(vertex));
+                    }
+                }
+                let end = a3 + a2 + a1 + T::one();
+                if max_slope > T::lit(1e-12) || end < -T::lit(1e-12) {
+                    return Err(Error::Inconsistent(
+                        "a TYPE IV shape must be non-increasing on [0, 1] with L(1) = a3 + a2 + a1 + 1 >= 0",
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// `L(x)` for a normalised distance `x ≥ 0` from the centre.
+    #[inline]
+    pub fn eval(&self, x: T) -> T {
+        let x = x.abs();
+        match *self {
+            Shape::TypeI { b } => (T::one() - pow(x, b)).max(T::zero()),
+            Shape::TypeII { b } => (-pow(x, b)).exp(),
+            Shape::TypeIII { b } => T::one() / (T::one() + pow(x, b)),
+            Shape::TypeIV { a3, a2, a1 } => {
+                if x >= T::one() {
+                    T::zero()
+                } else {
+                    (((a3 * x + a2) * x + a1) * x + T::one()).clamp(T::zero(), T::one())
+                }
+            }
+        }
+    }
+
+    /// `L⁻¹(A)`: the normalised distance at which the shape falls to the level `A ∈ (0, 1]`, used by LMOM
+    /// (16). At `A = 0` it is the edge of the support: 1 for TYPE I and IV, `+∞` for TYPE II and III.
+    #[inline]
+    pub fn inverse(&self, level: T) -> T {
+        let a = level.clamp(T::zero(), T::one());
+        match *self {
+            Shape::TypeI { b } => root(T::one() - a, b),
+            Shape::TypeII { b } => root(-a.ln(), b),
+            Shape::TypeIII { b } => root(T::one() / a - T::one(), b),
+            Shape::TypeIV { .. } => {
+                // Monotone on [0, 1] by validation: bisection to the type's resolution.
+                let (mut lo, mut hi) = (T::zero(), T::one());
+                for _ in 0..64 {
+                    let mid = (lo + hi) * T::lit(0.5);
+                    if self.eval(mid) > a {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                (lo + hi) * T::lit(0.5)
+            }
+        }
+    }
+
+    /// The spread regressor `A · L⁻¹(A)` of DESIGN.md §3 in a form that stays finite as `A → 0`.
+    ///
+    /// ```text
+    /// TYPE III:  A (1/A − 1)^(1/b) = A^(1 − 1/b) (1 − A)^(1/b);   b = 2: sqrt(A (1 − A))
+    /// ```
+    #[inline]
+    pub fn spread_regressor(&self, level: T) -> T {
+        let a = level.clamp(T::zero(), T::one());
+        if a == T::zero() {
+            // The limit A → 0 of A·L⁻¹(A): 0 for every shape with a finite or slowly growing inverse.
+            return match *self {
+                Shape::TypeIII { b } if b == T::one() => T::one(),
+                _ => T::zero(),
+            };
+        }
+        match *self {
+            Shape::TypeIII { b } if b == T::lit(2.0) => (a * (T::one() - a)).sqrt(),
+            Shape::TypeIII { b } if b == T::one() => T::one() - a,
+            Shape::TypeIII { b } => pow(a, T::one() - T::one() / b) * root(T::one() - a, b),
+            _ => a * self.inverse(a),
+        }
+    }
+}
+
+/// `x^b` for `x ≥ 0`, with the common curvatures done without `powf`.
+#[inline(always)]
+fn pow<T: Real>(x: T, b: T) -> T {
+    if b == T::lit(2.0) {
+        x * x
+    } else if b == T::one() {
+        x
+    } else if x == T::zero() {
+        T::zero()
+    } else {
+        x.powf(b)
+    }
+}
+
+/// `x^(1/b)` for `x ≥ 0`.
+#[inline(always)]
+fn root<T: Real>(x: T, b: T) -> T {
+    let x = x.max(T::zero());
+    if b == T::lit(2.0) {
+        x.sqrt()
+    } else if b == T::one() {
+        x
+    } else if x == T::zero() {
+        T::zero()
+    } else {
+        x.powf(T::one() / b)
+    }
+}
+
+/// An LR fuzzy set (12)-(13): centre `c`, left and right spreads, one shape for both sides.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LrSet<T> {
+    centre: T,
+    left: T,
+    right: T,
+    shape: Shape<T>,
+}
+
+impl<T: Real> LrSet<T> {
+    /// A set with centre `centre`, spreads `left` (a_L) and `right` (a_R) and the shape `shape`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite centre, [`Error::NonPositive`] for a spread `≤ 0`, and the errors of
+    /// [`Shape::validate`].
+    pub fn new(centre: T, left: T, right: T, shape: Shape<T>) -> Result<Self> {
+        finite("centre", centre)?;
+        positive("left spread a_L", left)?;
+        positive("right spread a_R", right)?;
+        shape.validate()?;
+        Ok(Self {
+            centre,
+            left,
+            right,
+            shape,
+        })
+    }
+
+    /// A symmetric set, `a_L = a_R = spread`.
+    ///
+    /// # Errors
+    /// As [`LrSet::new`].
+    pub fn symmetric(centre: T, spread: T, shape: Shape<T>) -> Result<Self> {
+        Self::new(centre, spread, spread, shape)
+    }
+
+    /// The centre `c`.
+    pub fn centre(&self) -> T {
+        self.centre
+    }
+
+    /// The left spread `a_L`.
+    pub fn left(&self) -> T {
+        self.left
+    }
+
+    /// The right spread `a_R`.
+    pub fn right(&self) -> T {
+        self.right
+    }
+
+    /// The shape `L = R`.
+    pub fn shape(&self) -> Shape<T> {
+        self.shape
+    }
+
+    /// The degree of membership of `s`, (12).
+    #[inline]
+    pub fn degree(&self, s: T) -> T {
+        if s <= self.centre {
+            self.shape.eval((self.centre - s) / self.left)
+        } else {
+            self.shape.eval((s - self.centre) / self.right)
+        }
+    }
+}
+
+/// A membership function of an antecedent: any LR set, or the Gaussian and sigmoids of the robot example (§7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Membership<T> {
+    /// An LR set (12).
+    Lr(LrSet<T>),
+    /// `exp(−((s − c)/σ)²)`: the robot's NS and PS labels with `σ = 1`.
+    Gaussian {
+        /// Centre `c`.
+        centre: T,
+        /// Width `σ > 0`.
+        width: T,
+    },
+    /// `1 / (1 + exp(k (s − c)))`, falling through ½ at `c`: the robot's NB label, `k = 5, c = −1`.
+    SigmoidFalling {
+        /// Midpoint `c`.
+        centre: T,
+        /// Steepness `k > 0`.
+        slope: T,
+    },
+    /// `1 / (1 + exp(−k (s − c)))`, rising through ½ at `c`: the robot's PB label, `k = 5, c = 1`.
+    SigmoidRising {
+        /// Midpoint `c`.
+        centre: T,
+        /// Steepness `k > 0`.
+        slope: T,
+    },
+}
+
+impl<T: Real> Membership<T> {
+    /// An LR membership function, validated as in [`LrSet::new`].
+    ///
+    /// # Errors
+    /// As [`LrSet::new`].
+    pub fn lr(centre: T, left: T, right: T, shape: Shape<T>) -> Result<Self> {
+        LrSet::new(centre, left, right, shape).map(Membership::Lr)
+    }
+
+    /// A Gaussian `exp(−((s − c)/σ)²)`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::NonPositive`] naming the parameter.
+    pub fn gaussian(centre: T, width: T) -> Result<Self> {
+        finite("centre", centre)?;
+        positive("width", width)?;
+        Ok(Membership::Gaussian { centre, width })
+    }
+
+    /// A falling sigmoid `1 / (1 + exp(k (s − c)))`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::NonPositive`] naming the parameter.
+    pub fn sigmoid_falling(centre: T, slope: T) -> Result<Self> {
+        finite("centre", centre)?;
+        positive("slope", slope)?;
+        Ok(Membership::SigmoidFalling { centre, slope })
+    }
+
+    /// A rising sigmoid `1 / (1 + exp(−k (s − c)))`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::NonPositive`] naming the parameter.
+    pub fn sigmoid_rising(centre: T, slope: T) -> Result<Self> {
+        finite("centre", centre)?;
+        positive("slope", slope)?;
+        Ok(Membership::SigmoidRising { centre, slope })
+    }
+
+    /// Re-checks the parameters of a value built directly from the enum's fields.
+    ///
+    /// # Errors
+    /// As the constructors.
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Membership::Lr(set) => LrSet::new(set.centre, set.left, set.right, set.shape).map(|_| ()),
+            Membership::Gaussian { centre, width } => Self::gaussian(centre, width).map(|_| ()),
+            Membership::SigmoidFalling { centre, slope } => Self::sigmoid_falling(centre, slope).map(|_| ()),
+            Membership::SigmoidRising { centre, slope } => Self::sigmoid_rising(centre, slope).map(|_| ()),
+        }
+    }
+
+    /// The degree of membership of `s`, in `[0, 1]`.
+    #[inline]
+    pub fn degree(&self, s: T) -> T {
+        match *self {
+            Membership::Lr(set) => set.degree(s),
+            Membership::Gaussian { centre, width } => {
+                let z = (s - centre) / width;
+                (-z * z).exp()
+            }
+            Membership::SigmoidFalling { centre, slope } => T::one() / (T::one() + (slope * (s - centre)).exp()),
+            Membership::SigmoidRising { centre, slope } => T::one() / (T::one() + (-slope * (s - centre)).exp()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SHAPES: [Shape<f64>; 4] = [
+        Shape::TypeI { b: 1.5 },
+        Shape::TypeII { b: 2.0 },
+        Shape::TypeIII { b: 2.0 },
+        Shape::TypeIII { b: 3.0 },
+    ];
+
+    #[test]
+    fn inverse_undoes_the_shape() {
+        for shape in SHAPES.iter().chain(
+            [Shape::TypeIV {
+                a3: 2.0,
+                a2: -3.0,
+                a1: 0.0,
+            }]
+            .iter(),
+        ) {
+            for k in 1..100 {
+                let x = f64::from(k) / 100.0;
+                let level = shape.eval(x);
+                if level > 0.0 && level < 1.0 {
+                    assert!((shape.inverse(level) - x).abs() < 1e-9, "{shape:?} at {x}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn spread_regressor_is_level_times_inverse() {
+        for shape in SHAPES {
+            for k in 1..100 {
+                let a = f64::from(k) / 100.0;
+                let direct = a * shape.inverse(a);
+                assert!((shape.spread_regressor(a) - direct).abs() < 1e-12, "{shape:?} at {a}");
+            }
+            assert!(shape.spread_regressor(0.0).abs() < 1e-300);
+        }
+    }
+
+    #[test]
+    fn lr_set_uses_its_own_spread_on_each_side() {
+        let set = LrSet::<f64>::new(1.0, 2.0, 0.5, Shape::TypeIII { b: 2.0 }).unwrap();
+        assert!((set.degree(1.0) - 1.0).abs() < 1e-15);
+        assert!((set.degree(-1.0) - 0.5).abs() < 1e-15); // (c − s)/a_L = 1
+        assert!((set.degree(1.5) - 0.5).abs() < 1e-15); // (s − c)/a_R = 1
+    }
+
+    #[test]
+    fn robot_labels_match_section_7() {
+        let nb = Membership::sigmoid_falling(-1.0, 5.0).unwrap();
+        let ps = Membership::gaussian(0.6, 1.0).unwrap();
+        let pb = Membership::sigmoid_rising(1.0, 5.0).unwrap();
+        let x: f64 = 0.3;
+        assert!((nb.degree(x) - 1.0 / (1.0 + (5.0 * (x + 1.0)).exp())).abs() < 1e-15);
+        assert!((ps.degree(x) - (-(x - 0.6).powi(2)).exp()).abs() < 1e-15);
+        assert!((pb.degree(x) - 1.0 / (1.0 + (-5.0 * (x - 1.0)).exp())).abs() < 1e-15);
+    }
+
+    #[test]
+    fn invalid_parameters_name_the_parameter() {
+        let shape = Shape::TypeIII { b: 2.0 };
+        assert_eq!(
+            LrSet::new(0.0, 0.0, 1.0, shape),
+            Err(Error::NonPositive("left spread a_L"))
+        );
+        assert_eq!(
+            LrSet::new(0.0, 1.0, -1.0, shape),
+            Err(Error::NonPositive("right spread a_R"))
+        );
+        assert_eq!(LrSet::new(f64::NAN, 1.0, 1.0, shape), Err(Error::NonFinite("centre")));
+        assert_eq!(
+            LrSet::new(0.0, 1.0, 1.0, Shape::TypeII { b: 0.0 }),
+            Err(Error::NonPositive("shape b"))
+        );
+        assert!(matches!(
+            Shape::TypeIV {
+                a3: 0.0,
+                a2: 0.0,
+                a1: 1.0
+            }
+            .validate(),
+            Err(Error::Inconsistent(_))
+        ));
+        assert_eq!(Membership::gaussian(0.0, -1.0), Err(Error::NonPositive("width")));
+        assert_eq!(
+            Membership::sigmoid_rising(0.0, f64::INFINITY),
+            Err(Error::NonFinite("slope"))
+        );
+    }
+}

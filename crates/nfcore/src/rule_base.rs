@@ -1,0 +1,280 @@
+//! Grid rule bases: every combination of one label per input is a rule (5), matched with the product T-norm (A4)
+//! after a singleton fuzzifier (A2).
+//!
+//! ```text
+//! A^j(s) = Π_k A_k^{l_k(j)}(s_k),     j = l_1 + L_1 (l_2 + L_2 (l_3 + …)),     m = Π_k L_k
+//! ```
+//!
+//! The first input's label varies fastest. The m firing strengths are built as an incremental tensor product,
+//! input by input, so each label's degree is evaluated once and the whole grid costs about `m · L/(L − 1)`
+//! multiplications instead of `m · K`.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+
+use crate::dims::dim;
+use crate::error::{Error, Result, same_size};
+use crate::membership::Membership;
+use crate::real::Real;
+
+/// A grid rule base over `K` inputs with `L` labels in all and `M = Π L_k` rules.
+///
+/// `K`, `L` and `M` are nalgebra dimensions: `Const<_>` for firmware (no heap), `Dyn` with the `alloc` feature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridRuleBase<T, K, L, M>
+where
+    T: Real,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<K> + Allocator<L>,
+{
+    /// Index into the state slice of each input.
+    inputs: OVector<usize, K>,
+    /// Number of labels `L_k` of each input.
+    counts: OVector<usize, K>,
+    /// All labels, the first input's first.
+    labels: OVector<Membership<T>, L>,
+    /// The number of rules `m`.
+    rules: M,
+}
+
+impl<T, K, L, M> GridRuleBase<T, K, L, M>
+where
+    T: Real,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<K> + Allocator<L>,
+{
+    /// A rule base whose input `k` reads `state[inputs[k]]` and is covered by the labels `labels[k]`.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] when a size disagrees with the type's fixed dimensions (`K` inputs, `L` labels in all,
+    /// `M` rules) or when `inputs` and `labels` differ in length; [`Error::NonPositive`] for an input without
+    /// labels; the membership functions' own validation errors.
+    pub fn new(inputs: &[usize], labels: &[&[Membership<T>]]) -> Result<Self> {
+        same_size("labels (one list per input)", inputs.len(), labels.len())?;
+        if inputs.is_empty() {
+            return Err(Error::NonPositive("number of inputs"));
+        }
+        let mut rules: usize = 1;
+        let mut total = 0;
+        for set in labels {
+            if set.is_empty() {
+                return Err(Error::NonPositive("number of labels of an input"));
+            }
+            for label in set.iter() {
+                label.validate()?;
+            }
+            rules = rules.checked_mul(set.len()).ok_or(Error::OutOfRange {
+                name: "number of rules",
+                value: f64::INFINITY,
+                min: 1.0,
+                max: usize::MAX as f64,
+            })?;
+            total += set.len();
+        }
+        let k: K = dim("inputs", inputs.len())?;
+        let l: L = dim("labels (all inputs)", total)?;
+        let m: M = dim("rules", rules)?;
+        Ok(Self {
+            inputs: OVector::from_iterator_generic(k, U1, inputs.iter().copied()),
+            counts: OVector::from_iterator_generic(k, U1, labels.iter().map(|set| set.len())),
+            labels: OVector::from_iterator_generic(l, U1, labels.iter().flat_map(|set| set.iter().copied())),
+            rules: m,
+        })
+    }
+
+    /// The number of rules `m`.
+    pub fn rules(&self) -> usize {
+        self.rules.value()
+    }
+
+    /// The dimension value of the rule count (for allocating matching storage).
+    pub fn rules_dim(&self) -> M {
+        self.rules
+    }
+
+    /// The number of inputs `K`.
+    pub fn inputs(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// The state index that input `k` reads, if `k < K`.
+    pub fn input_index(&self, k: usize) -> Option<usize> {
+        self.inputs.get(k).copied()
+    }
+
+    /// The smallest state length this rule base can read.
+    pub fn min_state_len(&self) -> usize {
+        self.inputs.iter().max().map_or(0, |&i| i + 1)
+    }
+
+    /// The number of labels `L_k` of input `k`, if `k < K`.
+    pub fn label_count(&self, k: usize) -> Option<usize> {
+        self.counts.get(k).copied()
+    }
+
+    /// The labels of input `k`, if `k < K`.
+    pub fn labels(&self, k: usize) -> Option<&[Membership<T>]> {
+        let start: usize = self.counts.iter().take(k).sum();
+        let count = self.label_count(k)?;
+        self.labels.as_slice().get(start..start + count)
+    }
+
+    /// The label of every input in rule `rule`, written to `labels` (length `K`); `None` if `rule ≥ m` or
+    /// `labels` has the wrong length.
+    pub fn rule_labels(&self, rule: usize, labels: &mut [usize]) -> Option<()> {
+        if rule >= self.rules() || labels.len() != self.inputs() {
+            return None;
+        }
+        let mut rest = rule;
+        for (label, &count) in labels.iter_mut().zip(self.counts.iter()) {
+            *label = rest % count;
+            rest /= count;
+        }
+        Some(())
+    }
+
+    /// The rule whose input `k` has label `labels[k]`; `None` for a label out of range or a wrong length.
+    pub fn rule_index(&self, labels: &[usize]) -> Option<usize> {
+        if labels.len() != self.inputs() {
+            return None;
+        }
+        let mut index = 0;
+        let mut stride = 1;
+        for (&label, &count) in labels.iter().zip(self.counts.iter()) {
+            if label >= count {
+                return None;
+            }
+            index += label * stride;
+            stride *= count;
+        }
+        Some(index)
+    }
+
+    /// The firing strengths `A^j(s)` of all `m` rules for the state `state`, written to `strengths`.
+    ///
+    /// No allocation; cost about `m · L/(L − 1)` multiplications plus one membership evaluation per label.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] if `state` is shorter than [`Self::min_state_len`] or `strengths` is not `m` long.
+    pub fn firing_strengths(&self, state: &[T], strengths: &mut [T]) -> Result<()> {
+        same_size("firing strengths", self.rules(), strengths.len())?;
+        if state.len() < self.min_state_len() {
+            return Err(Error::Dimension {
+                name: "state",
+                expected: self.min_state_len(),
+                found: state.len(),
+            });
+        }
+        self.tensor_product(state, strengths);
+        Ok(())
+    }
+
+    /// The incremental tensor product behind [`Self::firing_strengths`], for sizes already checked.
+    ///
+    /// After input `k`, the first `Π_{i≤k} L_i` entries hold the partial products; label `l > 0` of input `k`
+    /// writes block `l` from block 0, then block 0 is scaled by label 0, so block 0 is read before it changes.
+    #[inline]
+    pub(crate) fn tensor_product(&self, state: &[T], strengths: &mut [T]) {
+        let Some(first) = strengths.first_mut() else {
+            return;
+        };
+        *first = T::one();
+        let mut len = 1;
+        let mut labels = self.labels.as_slice();
+        for (&input, &count) in self.inputs.iter().zip(self.counts.iter()) {
+            let s = state.get(input).copied().unwrap_or_else(T::zero);
+            let Some((own, rest)) = labels.split_at_checked(count) else {
+                return;
+            };
+            labels = rest;
+            let Some(grid) = strengths.get_mut(..len * count) else {
+                return;
+            };
+            let Some((head, tail)) = grid.split_at_mut_checked(len) else {
+                return;
+            };
+            for (block, label) in tail.chunks_exact_mut(len).zip(own.iter().skip(1)) {
+                let degree = label.degree(s);
+                for (out, &partial) in block.iter_mut().zip(head.iter()) {
+                    *out = partial * degree;
+                }
+            }
+            if let Some(label) = own.first() {
+                let degree = label.degree(s);
+                for out in head.iter_mut() {
+                    *out *= degree;
+                }
+            }
+            len *= count;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::membership::Shape;
+    use nalgebra::{Const, Dyn};
+
+    fn triangle(c: f64) -> Membership<f64> {
+        Membership::lr(c, 1.0, 1.0, Shape::TypeI { b: 1.0 }).unwrap()
+    }
+
+    #[test]
+    fn strengths_are_products_of_label_degrees() {
+        let x = [triangle(-1.0), triangle(0.0), triangle(1.0)];
+        let y = [triangle(0.0), triangle(1.0)];
+        let base = GridRuleBase::<f64, Const<2>, Const<5>, Const<6>>::new(&[1, 0], &[&x, &y]).unwrap();
+        let state = [0.25, -0.4];
+        let mut strengths = [0.0; 6];
+        base.firing_strengths(&state, &mut strengths).unwrap();
+        let mut labels = [0; 2];
+        for (rule, &strength) in strengths.iter().enumerate() {
+            base.rule_labels(rule, &mut labels).unwrap();
+            let expected = x[labels[0]].degree(state[1]) * y[labels[1]].degree(state[0]);
+            assert!((strength - expected).abs() < 1e-15);
+            assert_eq!(base.rule_index(&labels), Some(rule));
+        }
+    }
+
+    #[test]
+    fn fixed_sizes_are_checked_against_the_labels() {
+        let x = [triangle(0.0), triangle(1.0)];
+        assert_eq!(
+            GridRuleBase::<f64, Const<1>, Const<2>, Const<3>>::new(&[0], &[&x]),
+            Err(Error::Dimension {
+                name: "rules",
+                expected: 3,
+                found: 2
+            })
+        );
+        assert!(GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&[0], &[&x]).is_ok());
+        assert_eq!(
+            GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&[0, 1], &[&x]),
+            Err(Error::Dimension {
+                name: "labels (one list per input)",
+                expected: 2,
+                found: 1
+            })
+        );
+    }
+
+    #[test]
+    fn short_state_and_storage_are_rejected() {
+        let x = [triangle(0.0), triangle(1.0)];
+        let base = GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&[3], &[&x]).unwrap();
+        let mut strengths = [0.0; 2];
+        assert!(matches!(
+            base.firing_strengths(&[0.0; 3], &mut strengths),
+            Err(Error::Dimension { name: "state", .. })
+        ));
+        assert!(matches!(
+            base.firing_strengths(&[0.0; 4], &mut strengths[..1]),
+            Err(Error::Dimension { .. })
+        ));
+    }
+}
