@@ -5,18 +5,32 @@
 //!
 //! - [`membership`]: LR membership functions (12)-(14), Gaussian and sigmoid labels.
 //! - [`rule_base`]: grid rule bases with the product T-norm.
+//! - [`design`], [`parameters`], [`controller`]: the decoupling control law (32) with its design kept apart from
+//!   the learned parameters; [`supervisor`]: the nonsingularity supervisor; [`adaptation`]: the deadzone law
+//!   (34)-(39) with projection.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
+pub mod adaptation;
+pub mod controller;
+pub mod design;
 pub mod dims;
 pub mod error;
+mod linalg;
 pub mod membership;
+pub mod parameters;
 pub mod real;
 pub mod rule_base;
+pub mod supervisor;
 
+pub use adaptation::{Bounds, Deadzone, Projection};
+pub use controller::{Cascade, Controller, Counters, Reference, StepReport};
+pub use design::{Design, Gains, Settings};
 pub use error::{Error, Result};
 pub use membership::{LrSet, Membership, Shape};
+pub use parameters::Parameters;
 pub use real::Real;
 pub use rule_base::GridRuleBase;
+pub use supervisor::{Intervention, Supervisor};

@@ -1,0 +1,625 @@
+//! The adaptive decoupling controller of §4-§5: inference, supervision, the control law (32) and the deadzone
+//! adaptation (34)-(39), in one allocation-free, panic-free step.
+//!
+//! ```text
+//! e_i     = x_i − (y_id, …, y_id^(p−1))
+//! a_i     = firing strengths of the x-rule base                 layer 2
+//! f̂_i     = θc_i · a_i − θa_i · s_i,   s_i = a_i L⁻¹(a_i)       layer 3 (25), (27)
+//! Ĝ_ij    = ω_ij · a_i + δ_ij                                    (27), (30)
+//! r_i     = y_id^(p) − α_i · e_i                                 (24)
+//! u       = Ĝ⁻¹ (f̂ + r)    after the supervisor                  layer 4 (32)
+//! σ_i     = bᵀ P_i e_i,    V = ½ Σ e_iᵀ P_i e_i
+//! ```
+
+use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
+
+use crate::adaptation::{Projection, box_excess_squared, radial_factor, step_componentwise};
+use crate::design::Design;
+use crate::dims::ControllerAllocator;
+use crate::error::{Error, Result, all_finite, finite, positive, same_size};
+use crate::linalg::solve_in_place;
+use crate::parameters::Parameters;
+use crate::real::Real;
+use crate::supervisor::Intervention;
+
+/// The reference of one step: `y_d` and its derivatives up to order `p`, per subsystem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference<T, P, N>
+where
+    T: Real,
+    P: Dim,
+    N: Dim,
+    DefaultAllocator: nalgebra::allocator::Allocator<P, N> + nalgebra::allocator::Allocator<N>,
+{
+    /// Column `i` is `(y_id, ẏ_id, …, y_id^(p−1))`, compared with `x_i`.
+    pub trajectory: OMatrix<T, P, N>,
+    /// Entry `i` is `y_id^(p)`, the feedforward of (24).
+    pub feedforward: OVector<T, N>,
+}
+
+/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing).
+#[derive(Debug)]
+pub struct StepReport<'a, T, N>
+where
+    T: Real,
+    N: Dim,
+    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+{
+    /// The control `u` of (32), to apply until the next step.
+    pub u: &'a OVector<T, N>,
+    /// `σ_i = bᵀ P_i e_i`, the adaptation error of each subsystem.
+    pub sigma: &'a OVector<T, N>,
+    /// Whether `Σ σ_i² ≤ d_0²`, so adaptation held still (36).
+    pub in_deadzone: bool,
+    /// Whether the parameters changed in this step (outside the deadzone and not frozen).
+    pub adapted: bool,
+    /// How many parameter components the projection acted on.
+    pub projected: usize,
+    /// What the nonsingularity supervisor did.
+    pub supervisor: Intervention<T>,
+    /// `V = ½ Σ e_iᵀ P_i e_i`, the error part of the Lyapunov function (45)-(46).
+    pub lyapunov: T,
+}
+
+/// Running totals since construction or the last [`Controller::reset_counters`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Steps taken.
+    pub steps: u64,
+    /// Steps in which the parameters changed.
+    pub adaptations: u64,
+    /// Steps inside the deadzone.
+    pub deadzone: u64,
+    /// Steps in which the supervisor changed Ĝ.
+    pub supervisor_interventions: u64,
+    /// Parameter components the projection acted on, summed over steps.
+    pub projections: u64,
+}
+
+/// The adaptive neuro-fuzzy controller: a [`Design`] and the [`Parameters`] it learns, with preallocated buffers.
+#[derive(Clone, Debug)]
+pub struct Controller<T, N, P, K, L, M>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    design: Design<T, N, P, K, L, M>,
+    parameters: Parameters<T, N, M>,
+    frozen: bool,
+    counters: Counters,
+    /// θa or its adaptation is nonzero: the spread regressor s_i must be computed.
+    spreads_active: bool,
+    /// Layer 2: column i holds a_i (only column 0 when the rule base is shared).
+    strengths: OMatrix<T, M, N>,
+    /// The spread regressors s_i, laid out like `strengths`.
+    spread_regressors: OMatrix<T, M, N>,
+    error: OMatrix<T, P, N>,
+    g_hat: OMatrix<T, N, N>,
+    scratch: OMatrix<T, N, N>,
+    vectors: OMatrix<T, N, N>,
+    rhs: OVector<T, N>,
+    u: OVector<T, N>,
+    sigma: OVector<T, N>,
+    radial: OVector<T, N>,
+}
+
+impl<T, N, P, K, L, M> Controller<T, N, P, K, L, M>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    /// A controller starting from `parameters`.
+    ///
+    /// # Errors
+    /// As [`Self::set_parameters`].
+    pub fn new(design: Design<T, N, P, K, L, M>, parameters: Parameters<T, N, M>) -> Result<Self> {
+        let n = N::from_usize(design.subsystems());
+        let p = P::from_usize(design.order());
+        let m = M::from_usize(design.rules());
+        let mut controller = Self {
+            parameters: Parameters::zeros(n, m),
+            frozen: false,
+            counters: Counters::default(),
+            spreads_active: design.adapt_spreads,
+            strengths: OMatrix::zeros_generic(m, n),
+            spread_regressors: OMatrix::zeros_generic(m, n),
+            error: OMatrix::zeros_generic(p, n),
+            g_hat: OMatrix::zeros_generic(n, n),
+            scratch: OMatrix::zeros_generic(n, n),
+            vectors: OMatrix::zeros_generic(n, n),
+            rhs: OVector::zeros_generic(n, nalgebra::U1),
+            u: OVector::zeros_generic(n, nalgebra::U1),
+            sigma: OVector::zeros_generic(n, nalgebra::U1),
+            radial: OVector::zeros_generic(n, nalgebra::U1),
+            design,
+        };
+        controller.set_parameters(parameters)?;
+        Ok(controller)
+    }
+
+    /// The design.
+    pub fn design(&self) -> &Design<T, N, P, K, L, M> {
+        &self.design
+    }
+
+    /// The learned parameters.
+    pub fn parameters(&self) -> &Parameters<T, N, M> {
+        &self.parameters
+    }
+
+    /// Replaces the learned parameters whole (a checkpoint restore).
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] for a size other than the design's, [`Error::NonFinite`] for NaN or infinity,
+    /// [`Error::OutOfRange`] for a component outside M widened by ε*, [`Error::Inconsistent`] for credits that
+    /// are not symmetric in the symmetric variant. On error nothing changes.
+    pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
+        let d = &self.design;
+        same_size("parameters (subsystems)", d.subsystems(), parameters.subsystems())?;
+        same_size("parameters (rules)", d.rules(), parameters.rules())?;
+        all_finite("theta_c", parameters.theta_c.iter())?;
+        all_finite("theta_a", parameters.theta_a.iter())?;
+        all_finite("omega", parameters.omega.iter())?;
+        let b = d.bounds;
+        within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
+        within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
+        within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
+        if d.symmetric && !parameters.credits_symmetric() {
+            return Err(Error::Inconsistent(
+                "the symmetric variant (39) needs omega_ij = omega_ji exactly",
+            ));
+        }
+        self.spreads_active = d.adapt_spreads || parameters.theta_a.iter().any(|&v| v != T::zero());
+        self.parameters = parameters;
+        Ok(())
+    }
+
+    /// Stops (`true`) or resumes (`false`) adaptation; the control law keeps running.
+    pub fn freeze(&mut self, frozen: bool) {
+        self.frozen = frozen;
+    }
+
+    /// Whether adaptation is frozen.
+    pub fn frozen(&self) -> bool {
+        self.frozen
+    }
+
+    /// Running totals.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// Restores running totals (with the parameters, a checkpoint restore).
+    pub fn set_counters(&mut self, counters: Counters) {
+        self.counters = counters;
+    }
+
+    /// Zeroes the running totals.
+    pub fn reset_counters(&mut self) {
+        self.counters = Counters::default();
+    }
+
+    /// The last control `u`.
+    pub fn control(&self) -> &OVector<T, N> {
+        &self.u
+    }
+
+    /// The firing strengths `a_i` of the last step (layer 2 of §4.2).
+    pub fn strengths(&self, i: usize) -> Option<&[T]> {
+        let column = if self.design.shared { 0 } else { i };
+        if i >= self.design.subsystems() {
+            return None;
+        }
+        let m = self.design.rules();
+        self.strengths.as_slice().get(column * m..(column + 1) * m)
+    }
+
+    /// The implication locations `c̃_i^j` of the last step (layer 3 of §4.2), written to `out` (length m):
+    ///
+    /// ```text
+    /// c̃^j = c_u^j − β^j a_LR^j L⁻¹(A^j),   β^j = 1/ω_ii^j,  c_u^j = θc^j / ω_ii^j        (23)
+    /// ```
+    ///
+    /// A rule with ω_ii^j = 0 has no location; it is written as 0.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] if `i ≥ n` or `out` is not `m` long.
+    pub fn implication_locations(&self, i: usize, out: &mut [T]) -> Result<()> {
+        let n = self.design.subsystems();
+        if i >= n {
+            return Err(Error::Dimension {
+                name: "subsystem index",
+                expected: n,
+                found: i,
+            });
+        }
+        same_size("implication locations", self.design.rules(), out.len())?;
+        let strengths = self.strengths(i).unwrap_or(&[]);
+        let credits = self.parameters.credits(i, i).unwrap_or(&[]);
+        let centres = self.parameters.theta_c.column(i);
+        let spreads = self.parameters.theta_a.column(i);
+        for ((((c, &a), &w), &tc), &ta) in out
+            .iter_mut()
+            .zip(strengths)
+            .zip(credits)
+            .zip(centres.iter())
+            .zip(spreads.iter())
+        {
+            *c = if w == T::zero() {
+                T::zero()
+            } else {
+                let inverse = if a > T::zero() {
+                    self.design.shape.inverse(a)
+                } else {
+                    T::zero()
+                };
+                (tc - ta * inverse) / w
+            };
+        }
+        Ok(())
+    }
+
+    /// One control step: measures the state `x` (column `i` is `x_i = (y_i, …, y_i^(p−1))`), tracks
+    /// `reference`, and adapts over the control period `dt`.
+    ///
+    /// Allocates nothing and never panics.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN or infinity in `x`, `reference` or `dt`, [`Error::NonPositive`] for
+    /// `dt ≤ 0`, [`Error::Dimension`] for runtime sizes that differ from the design's, [`Error::Singular`] if Ĝ
+    /// could not be solved. On error no parameter or counter changes.
+    pub fn step(
+        &mut self,
+        x: &OMatrix<T, P, N>,
+        reference: &Reference<T, P, N>,
+        dt: T,
+    ) -> Result<StepReport<'_, T, N>> {
+        self.check_inputs(x, reference)?;
+        positive("dt", dt)?;
+        let supervisor = self.control_law(x, reference, true)?;
+        let d = &self.design;
+
+        // σ_i = bᵀ P_i e_i (the last row of P_i) and V = ½ Σ e_iᵀ P_i e_i.
+        let mut lyapunov = T::zero();
+        for ((sigma, e), pm) in self
+            .sigma
+            .iter_mut()
+            .zip(self.error.column_iter())
+            .zip(d.riccati.iter())
+        {
+            let pe = pm * e;
+            *sigma = pe.as_slice().last().copied().unwrap_or_else(T::zero);
+            lyapunov += e.dot(&pe) * T::lit(0.5);
+        }
+        let in_deadzone = d.deadzone.holds(self.sigma.iter());
+        let adapted = !in_deadzone && !self.frozen;
+        let projected = if adapted { self.adapt(dt) } else { 0 };
+
+        let c = &mut self.counters;
+        c.steps += 1;
+        c.adaptations += u64::from(adapted);
+        c.deadzone += u64::from(in_deadzone);
+        c.supervisor_interventions += u64::from(supervisor.intervened());
+        c.projections += projected as u64;
+        Ok(StepReport {
+            u: &self.u,
+            sigma: &self.sigma,
+            in_deadzone,
+            adapted,
+            projected,
+            supervisor,
+            lyapunov,
+        })
+    }
+
+    /// The control `u` for `x` and `reference` with the current parameters, without adapting or counting.
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn evaluate(&mut self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<&OVector<T, N>> {
+        self.check_inputs(x, reference)?;
+        self.control_law(x, reference, true)?;
+        Ok(&self.u)
+    }
+
+    fn check_inputs(&self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<()> {
+        let (n, p) = (self.design.subsystems(), self.design.order());
+        same_size("x (rows: order p)", p, x.nrows())?;
+        same_size("x (columns: subsystems n)", n, x.ncols())?;
+        same_size("reference trajectory (rows: order p)", p, reference.trajectory.nrows())?;
+        same_size(
+            "reference trajectory (columns: subsystems n)",
+            n,
+            reference.trajectory.ncols(),
+        )?;
+        same_size("reference feedforward (subsystems n)", n, reference.feedforward.len())?;
+        all_finite("x", x.iter())?;
+        all_finite("reference trajectory", reference.trajectory.iter())?;
+        all_finite("reference feedforward", reference.feedforward.iter())?;
+        Ok(())
+    }
+
+    /// Layers 1-4: e, a_i, s_i, f̂, Ĝ, the supervisor (unless `supervise` is false) and u = Ĝ⁻¹(f̂ + r) (32),
+    /// into the buffers.
+    fn control_law(
+        &mut self,
+        x: &OMatrix<T, P, N>,
+        reference: &Reference<T, P, N>,
+        supervise: bool,
+    ) -> Result<Intervention<T>> {
+        let d = &self.design;
+        let theta = &self.parameters;
+        let m = d.rules();
+        let n = d.subsystems();
+        self.error.copy_from(x);
+        self.error -= &reference.trajectory;
+
+        let state = x.as_slice();
+        for (i, rb) in d.rule_bases.iter().enumerate() {
+            if d.shared && i > 0 {
+                break;
+            }
+            let range = i * m..(i + 1) * m;
+            if let Some(a) = self.strengths.as_mut_slice().get_mut(range.clone()) {
+                rb.tensor_product(state, a);
+                if self.spreads_active
+                    && let Some(s) = self.spread_regressors.as_mut_slice().get_mut(range)
+                {
+                    for (s, &a) in s.iter_mut().zip(a.iter()) {
+                        *s = d.shape.spread_regressor(a);
+                    }
+                }
+            }
+        }
+
+        // rhs = f̂ + r, and Ĝ row by row.
+        for i in 0..n {
+            let column = if d.shared { 0 } else { i };
+            let a = self.strengths.column(column);
+            let mut f_hat = theta.theta_c.column(i).dot(&a);
+            if self.spreads_active {
+                f_hat -= theta.theta_a.column(i).dot(&self.spread_regressors.column(column));
+            }
+            let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
+            self.rhs[i] = f_hat + r;
+            for j in 0..n {
+                let g = theta.omega.column(i * n + j).dot(&a);
+                self.g_hat[(i, j)] = if i == j { g + T::one() } else { g };
+            }
+        }
+        let intervention = if supervise {
+            d.supervisor
+                .supervise(&mut self.g_hat, &mut self.scratch, &mut self.vectors)
+        } else {
+            Intervention {
+                raised: 0,
+                coupling_scale: T::one(),
+            }
+        };
+        self.u.copy_from(&self.rhs);
+        if !solve_in_place(&mut self.g_hat, &mut self.u) || !self.u.iter().all(|v| v.is_finite()) {
+            return Err(Error::Singular("decoupling matrix G^ after the supervisor"));
+        }
+        Ok(intervention)
+    }
+
+    /// One forward-Euler step of (34) with the deadzone already passed; returns the projected component count.
+    fn adapt(&mut self, dt: T) -> usize {
+        let d = &self.design;
+        let n = d.subsystems();
+        let b = d.bounds;
+        let theta = &mut self.parameters;
+        let gains = &d.gains;
+        let radial = d.projection == Projection::Radial;
+        let mut projected = 0;
+
+        // The rate of every component, w σ scaled by its gain; the regressor of ω_ij is a_i u_j.
+        let strengths = &self.strengths;
+        let column = |i: usize| if d.shared { 0 } else { i };
+        if radial {
+            // Per subsystem: d_M θ_iᵀ θ̇_i / |θ_i|² from (36)-(37).
+            for i in 0..n {
+                let a = strengths.column(column(i));
+                let sigma = self.sigma[i];
+                let (mut dot, mut norm, mut excess) = (T::zero(), T::zero(), T::zero());
+                let mut add = |value: T, rate: T, bound: T| {
+                    dot += value * rate;
+                    norm += value * value;
+                    excess += box_excess_squared(value, bound);
+                };
+                for (k, &aj) in a.iter().enumerate() {
+                    add(theta.theta_c[(k, i)], -gains.centres[i] * aj * sigma, b.centres);
+                    if d.adapt_spreads {
+                        let s = self.spread_regressors[(k, column(i))];
+                        add(theta.theta_a[(k, i)], gains.spreads[i] * s * sigma, b.spreads);
+                    }
+                    for j in 0..n {
+                        let rate = gains.credits[(i, j)] * aj * self.u[j] * sigma;
+                        add(theta.omega[(k, i * n + j)], rate, b.credits);
+                    }
+                }
+                self.radial[i] = radial_factor(dot, norm, excess.sqrt(), b.boundary_layer);
+                projected += usize::from(self.radial[i] > T::zero());
+            }
+        }
+
+        for i in 0..n {
+            let a = strengths.column(column(i));
+            let sigma = self.sigma[i];
+            let factor = self.radial[i];
+            for (k, &aj) in a.iter().enumerate() {
+                let rate = -gains.centres[i] * aj * sigma;
+                let value = &mut theta.theta_c[(k, i)];
+                if radial {
+                    *value += dt * (rate - factor * *value);
+                } else {
+                    projected += usize::from(step_componentwise(value, rate, b.centres, b.boundary_layer, dt));
+                }
+                if d.adapt_spreads {
+                    let rate = gains.spreads[i] * self.spread_regressors[(k, column(i))] * sigma;
+                    let value = &mut theta.theta_a[(k, i)];
+                    if radial {
+                        *value += dt * (rate - factor * *value);
+                    } else {
+                        projected += usize::from(step_componentwise(value, rate, b.spreads, b.boundary_layer, dt));
+                    }
+                }
+            }
+        }
+
+        // Credits. In the symmetric variant (39) the pair (i, j), (j, i) takes the mean of both rates, computed
+        // once and written to both, so ω_ij = ω_ji holds bit for bit.
+        for i in 0..n {
+            let first = if d.symmetric { i } else { 0 };
+            for j in first..n {
+                for k in 0..d.rules() {
+                    let raw = |r: usize, c: usize| {
+                        let a = strengths[(k, column(r))];
+                        let value = theta.omega[(k, r * n + c)];
+                        let rate = gains.credits[(r, c)] * a * self.u[c] * self.sigma[r];
+                        if radial { rate - self.radial[r] * value } else { rate }
+                    };
+                    let rate = if d.symmetric && i != j {
+                        (raw(i, j) + raw(j, i)) * T::lit(0.5)
+                    } else {
+                        raw(i, j)
+                    };
+                    let value = &mut theta.omega[(k, i * n + j)];
+                    if radial {
+                        *value += dt * rate;
+                    } else {
+                        projected += usize::from(step_componentwise(value, rate, b.credits, b.boundary_layer, dt));
+                    }
+                    if d.symmetric && i != j {
+                        theta.omega[(k, j * n + i)] = theta.omega[(k, i * n + j)];
+                    }
+                }
+            }
+        }
+        projected
+    }
+
+    /// The cascade view of §4.2, (26)-(31), for inspection: u0 = D̂⁻¹(f̂ + r), W = −(I + Ĉ⁻¹D̂)⁻¹ and the
+    /// cascade's output `(I + W) u0`, next to `u` of (32). Unsupervised Ĝ = D̂ + Ĉ; no adaptation.
+    ///
+    /// # Errors
+    /// As [`Self::step`]; [`Error::Singular`] if D̂ or Ĝ is singular. `w` and `cascade_u` are `None` where Ĉ is
+    /// singular (always for n = 1, Ĉ = 0).
+    pub fn cascade(&mut self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<Cascade<T, N>> {
+        self.check_inputs(x, reference)?;
+        self.control_law(x, reference, false)?;
+        let n = self.design.subsystems();
+        let g = self.g_rebuilt();
+        let rhs = self.rhs.clone();
+        let dn = N::from_usize(n);
+        let mut d = OMatrix::<T, N, N>::zeros_generic(dn, dn);
+        let mut c = g.clone();
+        for i in 0..n {
+            d[(i, i)] = g[(i, i)];
+            c[(i, i)] = T::zero();
+        }
+        let mut u0 = rhs.clone();
+        for i in 0..n {
+            finite("D^ diagonal", d[(i, i)])?;
+            if d[(i, i)] == T::zero() {
+                return Err(Error::Singular("D^ (the diagonal of G^)"));
+            }
+            u0[i] /= d[(i, i)];
+        }
+        // W = −(I + Ĉ⁻¹D̂)⁻¹, column by column.
+        let mut w = None;
+        let mut cascade_u = None;
+        let mut c_inv_d = d.clone();
+        let mut ok = n > 1;
+        for j in 0..n {
+            let mut col = d.column(j).into_owned();
+            ok = ok && solve_in_place(&mut c.clone(), &mut col);
+            c_inv_d.set_column(j, &col);
+        }
+        if ok {
+            let identity = OMatrix::<T, N, N>::identity_generic(dn, dn);
+            let mut wm = identity.clone();
+            let inner = &identity + &c_inv_d;
+            for j in 0..n {
+                let mut col = identity.column(j).into_owned();
+                ok = ok && solve_in_place(&mut inner.clone(), &mut col);
+                wm.set_column(j, &(-col));
+            }
+            if ok {
+                cascade_u = Some((&identity + &wm) * &u0);
+                w = Some(wm);
+            }
+        }
+        Ok(Cascade {
+            d,
+            c,
+            u0,
+            w,
+            cascade_u,
+            u: self.u.clone(),
+        })
+    }
+
+    fn g_rebuilt(&self) -> OMatrix<T, N, N> {
+        let d = &self.design;
+        let n = d.subsystems();
+        let dn = N::from_usize(n);
+        OMatrix::from_fn_generic(dn, dn, |i, j| {
+            let column = if d.shared { 0 } else { i };
+            let g = self
+                .parameters
+                .omega
+                .column(i * n + j)
+                .dot(&self.strengths.column(column));
+            if i == j { g + T::one() } else { g }
+        })
+    }
+}
+
+/// The four-layer network's last layer seen as the cascade (26), (28)-(29), for inspection and tests.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cascade<T, N>
+where
+    T: Real,
+    N: Dim,
+    DefaultAllocator: nalgebra::allocator::Allocator<N, N> + nalgebra::allocator::Allocator<N>,
+{
+    /// D̂, the diagonal of Ĝ (27).
+    pub d: OMatrix<T, N, N>,
+    /// Ĉ, the off-diagonal part of Ĝ (30).
+    pub c: OMatrix<T, N, N>,
+    /// u0 = D̂⁻¹ (f̂ + r), the decentralised FS-RCAs' output (26).
+    pub u0: OVector<T, N>,
+    /// W = −(I + Ĉ⁻¹ D̂)⁻¹ (29), where Ĉ is invertible.
+    pub w: Option<OMatrix<T, N, N>>,
+    /// (I + W) u0 (28), where W exists.
+    pub cascade_u: Option<OVector<T, N>>,
+    /// u = Ĝ⁻¹ (f̂ + r) (32).
+    pub u: OVector<T, N>,
+}
+
+/// `Ok(())` if every value lies in `[−limit, limit]`.
+fn within<'a, T: Real>(name: &'static str, values: impl IntoIterator<Item = &'a T>, limit: T) -> Result<()> {
+    match values.into_iter().find(|v| v.abs() > limit) {
+        Some(&v) => Err(Error::OutOfRange {
+            name,
+            value: v.to_f64(),
+            min: -limit.to_f64(),
+            max: limit.to_f64(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The type of `omega`'s column dimension, for users naming it.
+pub type CreditColumns<N> = DimProd<N, N>;
