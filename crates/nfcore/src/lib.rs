@@ -12,6 +12,7 @@
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
+#![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod adaptation;
 pub mod controller;

@@ -8,6 +8,7 @@ use nalgebra::{DMatrix, DVector, Dyn};
 use nfcore::{Controller, Error, Projection, Reference};
 
 type DynController = Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
+type Case<'a> = (&'a DMatrix<f64>, &'a Reference<f64, Dyn, Dyn>, f64, Error);
 
 fn reference(n: usize, rng: &mut Rng, scale: f64) -> Reference<f64, Dyn, Dyn> {
     Reference {
@@ -116,7 +117,7 @@ fn bad_input_is_rejected_and_changes_nothing() {
         trajectory: DMatrix::zeros(1, 2),
         feedforward: DVector::zeros(2),
     };
-    let cases: [(&DMatrix<f64>, &Reference<f64, Dyn, Dyn>, f64, Error); 6] = [
+    let cases: [Case<'_>; 6] = [
         (&nan_x, &good_r, 1e-3, Error::NonFinite("x")),
         (&good_x, &inf_r, 1e-3, Error::NonFinite("reference feedforward")),
         (&good_x, &good_r, 0.0, Error::NonPositive("dt")),

@@ -1,5 +1,5 @@
 //! Shared fixtures: small designs built the way a user would build them.
-#![allow(dead_code, clippy::unwrap_used)]
+#![allow(dead_code)]
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, Dyn, Matrix2, Matrix3, OMatrix, OVector, U1, Vector3};
