@@ -8,17 +8,23 @@
 //! - [`design`], [`parameters`], [`controller`]: the decoupling control law (32) with its design kept apart from
 //!   the learned parameters; [`supervisor`]: the nonsingularity supervisor; [`adaptation`]: the deadzone law
 //!   (34)-(39) with projection.
+//! - [`init`] (with `alloc`): initial credits by least squares (§6.2).
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
 pub mod adaptation;
 pub mod controller;
 pub mod design;
 pub mod dims;
 pub mod error;
+#[cfg(feature = "alloc")]
+pub mod init;
 mod linalg;
 pub mod membership;
 pub mod parameters;
