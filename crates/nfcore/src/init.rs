@@ -82,7 +82,7 @@ where
     if states.is_empty() {
         return Err(Error::NonPositive("number of sample points"));
     }
-    if states.len() % width != 0 {
+    if !states.len().is_multiple_of(width) {
         return Err(Error::Dimension {
             name: "states (a multiple of n*p)",
             expected: (states.len() / width + 1) * width,
