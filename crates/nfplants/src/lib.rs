@@ -13,7 +13,7 @@
 //! never allocates or panics. Parameters follow DESIGN.md §5 where the paper is silent or misprinted.
 //!
 //! ```
-//! use nfplants::{InvertedPendulum, Plant, Reference, rk4_step};
+//! use nfplants::{InvertedPendulum, Reference, rk4_step};
 //!
 //! let pendulum = InvertedPendulum::<f64>::default();
 //! let mut x = InvertedPendulum::<f64>::initial_state();
