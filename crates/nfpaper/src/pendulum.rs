@@ -1,0 +1,115 @@
+//! The inverted pendulum experiment of §7 (Fig. 10), with the values of DESIGN.md §5 where the paper's are
+//! missing or infeasible.
+//!
+//! | setting | value | source |
+//! |---|---|---|
+//! | rule base | 5 TYPE III (b = 2) labels per state, centres {−π/6, −π/12, 0, π/12, π/6}, spread π/12: 25 rules | Fig. 9 lost; DESIGN.md §5 |
+//! | α | (10, 100) | §7 |
+//! | Q, ρ | 10 I, 0.5 | §7 gives ρ = 0.02, infeasible (γ* = 0.316) |
+//! | R | blockdiag(0.02 I, 0.01 I, 1.0 I): gains 50, 100, 1 | §7 |
+//! | M, ε* | abs(θc) ≤ 15, abs(θa) ≤ 6, abs(ω) ≤ 2; 0.05 | §7 |
+//! | initial | c_u uniform in [−12, 12], a_L = a_R = 2 (a_LR = 0), ω = 1, θc = ω c_u | §7 |
+//! | d_0, δ | 0.005, 0.1 | DESIGN.md §5 |
+
+use nalgebra::{Const, SMatrix, U1, U2, Vector1};
+use nfcore::riccati::{companion, input_vector, solve};
+use nfcore::{
+    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings,
+    Shape, Supervisor,
+};
+
+use crate::rng::SplitMix64;
+
+/// The pendulum controller: one subsystem of order 2, 2 inputs with 5 labels each, 25 rules.
+pub type PendulumController<T> = Controller<T, U1, U2, U2, Const<10>, Const<25>>;
+/// Its design.
+pub type PendulumDesign<T> = Design<T, U1, U2, U2, Const<10>, Const<25>>;
+/// Its learned parameters.
+pub type PendulumParameters<T> = Parameters<T, U1, Const<25>>;
+
+/// α of (24): `α_1 = 10` on the position error, `α_2 = 100` on the velocity error.
+pub const ALPHA: [f64; 2] = [10.0, 100.0];
+/// Q = 10 I of (35).
+pub const Q: f64 = 10.0;
+/// The attenuation level ρ: the paper's 0.02 is below γ* = 0.316.
+pub const RHO: f64 = 0.5;
+/// The deadzone d_0.
+pub const DEADZONE: f64 = 0.005;
+/// The control period, s.
+pub const DT: f64 = 1e-3;
+/// The run length, s.
+pub const DURATION: f64 = 20.0;
+
+/// The 25-rule base over (θ, θ̇).
+///
+/// # Errors
+/// None for these values; the constructors' errors are passed on.
+pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U2, Const<10>, Const<25>>> {
+    let pi = core::f64::consts::PI;
+    let spread = T::lit(pi / 12.0);
+    let mut labels = [Membership::Gaussian {
+        centre: T::zero(),
+        width: T::one(),
+    }; 5];
+    for (label, k) in labels.iter_mut().zip([-2.0, -1.0, 0.0, 1.0, 2.0]) {
+        *label = Membership::lr(T::lit(k * pi / 12.0), spread, spread, Shape::TypeIII { b: T::lit(2.0) })?;
+    }
+    GridRuleBase::new(&[0, 1], &[&labels, &labels])
+}
+
+/// The design with deadzone `deadzone` (the paper's setting is [`DEADZONE`]).
+///
+/// # Errors
+/// [`nfcore::Error::Infeasible`] if ρ were infeasible; none for these values.
+pub fn design<T: Real>(deadzone: T) -> Result<PendulumDesign<T>> {
+    let alpha = nalgebra::Vector2::new(T::lit(ALPHA[0]), T::lit(ALPHA[1]));
+    let a = companion(&alpha)?;
+    let b = input_vector(U2);
+    let riccati = solve(&a, &b, &(nalgebra::Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
+    Design::new(
+        Vector1::new(rule_base()?),
+        Shape::TypeIII { b: T::lit(2.0) },
+        SMatrix::<T, 2, 1>::new(alpha[0], alpha[1]),
+        Vector1::new(riccati.p),
+        Gains {
+            centres: Vector1::new(T::lit(1.0 / 0.02)),
+            spreads: Vector1::new(T::lit(1.0 / 0.01)),
+            credits: SMatrix::<T, 1, 1>::new(T::one()),
+        },
+        Settings {
+            bounds: Bounds {
+                centres: T::lit(15.0),
+                spreads: T::lit(6.0),
+                credits: T::lit(2.0),
+                boundary_layer: T::lit(0.05),
+            },
+            deadzone,
+            supervisor: Supervisor::SymmetricPositiveDefinite { delta: T::lit(0.1) },
+            projection: Projection::Componentwise,
+            symmetric: false,
+            adapt_spreads: true,
+        },
+    )
+}
+
+/// The initial parameters for `seed`: c_u uniform in [−12, 12], ω = 1, θc = ω c_u, θa = a_LR = 0.
+///
+/// # Errors
+/// None for these values.
+pub fn initial_parameters<T: Real>(seed: u64) -> Result<PendulumParameters<T>> {
+    let mut rng = SplitMix64::new(seed);
+    let omega = [T::one(); 25];
+    let mut theta_c = [T::zero(); 25];
+    for (c, w) in theta_c.iter_mut().zip(omega.iter()) {
+        *c = *w * T::lit(rng.uniform(-12.0, 12.0));
+    }
+    Parameters::from_slices(1, 25, &theta_c, &[T::zero(); 25], &omega)
+}
+
+/// The controller of §7 for `seed`, with the paper's deadzone.
+///
+/// # Errors
+/// None for these values.
+pub fn controller<T: Real>(seed: u64) -> Result<PendulumController<T>> {
+    Controller::new(design(T::lit(DEADZONE))?, initial_parameters(seed)?)
+}
