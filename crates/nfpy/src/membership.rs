@@ -1,0 +1,481 @@
+//! Membership functions: `Shape`, `LrSet` and `Membership`, mirroring `nfcore::membership`.
+
+use nfcore::membership;
+use pyo3::prelude::*;
+
+use crate::convert::map_real;
+use crate::error::core;
+
+/// The shape function ``L = R`` of an LR fuzzy set, equation (14) of the paper.
+///
+/// Build one with :meth:`type_i`, :meth:`type_ii`, :meth:`type_iii` or :meth:`type_iv`.
+///
+/// Notes
+/// -----
+/// With ``x >= 0`` the normalised distance from the centre::
+///
+///     TYPE I    max(0, 1 - x^b)
+///     TYPE II   exp(-x^b)
+///     TYPE III  1 / (1 + x^b)
+///     TYPE IV   a3 x^3 + a2 x^2 + a1 x + 1 on x <= 1, 0 beyond
+///
+/// Examples
+/// --------
+/// >>> from neurofuzzy import Shape
+/// >>> Shape.type_iii(2.0).eval(1.0)
+/// 0.5
+#[pyclass(module = "neurofuzzy", frozen, eq, from_py_object)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shape(pub(crate) membership::Shape<f64>);
+
+#[pymethods]
+impl Shape {
+    /// TYPE I, ``max(0, 1 - |x|^b)``: compact support; ``b = 1`` is the triangle.
+    ///
+    /// Parameters
+    /// ----------
+    /// b : float
+    ///     Curvature, finite and ``> 0``.
+    ///
+    /// Returns
+    /// -------
+    /// Shape
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``b <= 0``.
+    /// NonFiniteError
+    ///     If ``b`` is NaN or infinite.
+    #[staticmethod]
+    fn type_i(b: f64) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeI { b })
+    }
+
+    /// TYPE II, ``exp(-|x|^b)``: ``b = 2`` is the Gaussian.
+    ///
+    /// Parameters
+    /// ----------
+    /// b : float
+    ///     Curvature, finite and ``> 0``.
+    ///
+    /// Returns
+    /// -------
+    /// Shape
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``b <= 0``.
+    /// NonFiniteError
+    ///     If ``b`` is NaN or infinite.
+    #[staticmethod]
+    fn type_ii(b: f64) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeII { b })
+    }
+
+    /// TYPE III, ``1 / (1 + |x|^b)``: the paper's choice, with ``b = 2`` in (23).
+    ///
+    /// Parameters
+    /// ----------
+    /// b : float
+    ///     Curvature, finite and ``> 0``.
+    ///
+    /// Returns
+    /// -------
+    /// Shape
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``b <= 0``.
+    /// NonFiniteError
+    ///     If ``b`` is NaN or infinite.
+    #[staticmethod]
+    fn type_iii(b: f64) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeIII { b })
+    }
+
+    /// TYPE IV, the cubic ``a3 x^3 + a2 x^2 + a1 x + 1`` on ``|x| <= 1`` and 0 beyond.
+    ///
+    /// Parameters
+    /// ----------
+    /// a3, a2, a1 : float
+    ///     Coefficients; the cubic must be non-increasing on ``[0, 1]`` with ``L(1) >= 0``. ``(2, -3, 0)`` is the
+    ///     smoothstep.
+    ///
+    /// Returns
+    /// -------
+    /// Shape
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If the cubic is not a valid shape.
+    /// NonFiniteError
+    ///     If a coefficient is NaN or infinite.
+    #[staticmethod]
+    fn type_iv(a3: f64, a2: f64, a1: f64) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeIV { a3, a2, a1 })
+    }
+
+    /// ``L(x)`` at the normalised distance ``|x|`` from the centre.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : float or array_like
+    ///     Normalised distance; the sign is ignored.
+    ///
+    /// Returns
+    /// -------
+    /// float or numpy.ndarray
+    ///     A float for a scalar ``x``, else a float64 array of ``x``'s shape.
+    fn eval<'py>(&self, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        map_real(x, "x", |x| self.0.eval(x))
+    }
+
+    /// The inverse shape ``L^-1(A)``: the normalised distance at which the shape falls to ``A``, used by the
+    /// LMOM implication (16).
+    ///
+    /// Parameters
+    /// ----------
+    /// level : float or array_like
+    ///     The level ``A``, clamped to ``[0, 1]``.
+    ///
+    /// Returns
+    /// -------
+    /// float or numpy.ndarray
+    ///     At ``A = 0``: 1 for TYPE I and IV, ``inf`` for TYPE II and III.
+    fn inverse<'py>(&self, level: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        map_real(level, "level", |a| self.0.inverse(a))
+    }
+
+    /// The spread regressor ``A L^-1(A)`` (DESIGN.md section 3), finite as ``A -> 0``.
+    ///
+    /// Parameters
+    /// ----------
+    /// level : float or array_like
+    ///     The firing strength ``A``, clamped to ``[0, 1]``.
+    ///
+    /// Returns
+    /// -------
+    /// float or numpy.ndarray
+    ///     For TYPE III with ``b = 2``: ``sqrt(A (1 - A))``.
+    fn spread_regressor<'py>(&self, level: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        map_real(level, "level", |a| self.0.spread_regressor(a))
+    }
+
+    fn __repr__(&self) -> String {
+        match self.0 {
+            membership::Shape::TypeI { b } => format!("Shape.type_i({b:?})"),
+            membership::Shape::TypeII { b } => format!("Shape.type_ii({b:?})"),
+            membership::Shape::TypeIII { b } => format!("Shape.type_iii({b:?})"),
+            membership::Shape::TypeIV { a3, a2, a1 } => format!("Shape.type_iv({a3:?}, {a2:?}, {a1:?})"),
+        }
+    }
+}
+
+impl Shape {
+    fn checked(shape: membership::Shape<f64>) -> PyResult<Self> {
+        core(shape.validate())?;
+        Ok(Self(shape))
+    }
+}
+
+/// An LR fuzzy set, equations (12)-(13): centre ``c``, left spread ``a_L``, right spread ``a_R`` and one shape
+/// for both sides.
+///
+/// Parameters
+/// ----------
+/// centre : float
+///     The centre ``c``, finite.
+/// left : float
+///     The left spread ``a_L > 0``.
+/// right : float
+///     The right spread ``a_R > 0``.
+/// shape : Shape
+///     The shape ``L = R``.
+///
+/// Raises
+/// ------
+/// DesignError
+///     If a spread is ``<= 0`` or the shape is invalid.
+/// NonFiniteError
+///     If a parameter is NaN or infinite.
+///
+/// Notes
+/// -----
+/// ::
+///
+///     A(s) = L((c - s) / a_L)  for s <= c,   R((s - c) / a_R)  for s > c
+///
+/// Examples
+/// --------
+/// >>> from neurofuzzy import LrSet, Shape
+/// >>> LrSet(1.0, 2.0, 0.5, Shape.type_iii(2.0)).degree(-1.0)
+/// 0.5
+#[pyclass(module = "neurofuzzy", frozen, eq, from_py_object)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LrSet(pub(crate) membership::LrSet<f64>);
+
+#[pymethods]
+impl LrSet {
+    #[new]
+    fn new(centre: f64, left: f64, right: f64, shape: Shape) -> PyResult<Self> {
+        core(membership::LrSet::new(centre, left, right, shape.0)).map(Self)
+    }
+
+    /// A symmetric set, ``a_L = a_R = spread``.
+    ///
+    /// Parameters
+    /// ----------
+    /// centre : float
+    ///     The centre ``c``, finite.
+    /// spread : float
+    ///     Both spreads, ``> 0``.
+    /// shape : Shape
+    ///     The shape ``L = R``.
+    ///
+    /// Returns
+    /// -------
+    /// LrSet
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``spread <= 0``.
+    /// NonFiniteError
+    ///     If a parameter is NaN or infinite.
+    #[staticmethod]
+    fn symmetric(centre: f64, spread: f64, shape: Shape) -> PyResult<Self> {
+        core(membership::LrSet::symmetric(centre, spread, shape.0)).map(Self)
+    }
+
+    /// The centre ``c``.
+    #[getter]
+    fn centre(&self) -> f64 {
+        self.0.centre()
+    }
+
+    /// The left spread ``a_L``.
+    #[getter]
+    fn left(&self) -> f64 {
+        self.0.left()
+    }
+
+    /// The right spread ``a_R``.
+    #[getter]
+    fn right(&self) -> f64 {
+        self.0.right()
+    }
+
+    /// The shape ``L = R``.
+    #[getter]
+    fn shape(&self) -> Shape {
+        Shape(self.0.shape())
+    }
+
+    /// The degree of membership of ``s``, equation (12).
+    ///
+    /// Parameters
+    /// ----------
+    /// s : float or array_like
+    ///     The input value(s).
+    ///
+    /// Returns
+    /// -------
+    /// float or numpy.ndarray
+    ///     Degrees in ``[0, 1]``: a float for a scalar ``s``, else a float64 array of ``s``'s shape.
+    fn degree<'py>(&self, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        map_real(s, "s", |s| self.0.degree(s))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LrSet({:?}, {:?}, {:?}, {})",
+            self.0.centre(),
+            self.0.left(),
+            self.0.right(),
+            Shape(self.0.shape()).__repr__()
+        )
+    }
+}
+
+/// A membership function of an antecedent: an LR set (12), or the Gaussian and sigmoids of the paper's robot
+/// example (section 7).
+///
+/// Build one with :meth:`lr`, :meth:`from_lr_set`, :meth:`gaussian`, :meth:`sigmoid_falling` or
+/// :meth:`sigmoid_rising`.
+///
+/// Examples
+/// --------
+/// >>> from neurofuzzy import Membership
+/// >>> Membership.gaussian(0.0, 1.0).degree(0.0)
+/// 1.0
+#[pyclass(module = "neurofuzzy", frozen, eq, from_py_object)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Membership(pub(crate) membership::Membership<f64>);
+
+#[pymethods]
+impl Membership {
+    /// An LR membership function, equation (12).
+    ///
+    /// Parameters
+    /// ----------
+    /// centre : float
+    ///     The centre ``c``, finite.
+    /// left : float
+    ///     The left spread ``a_L > 0``.
+    /// right : float
+    ///     The right spread ``a_R > 0``.
+    /// shape : Shape
+    ///     The shape ``L = R``.
+    ///
+    /// Returns
+    /// -------
+    /// Membership
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If a spread is ``<= 0``.
+    /// NonFiniteError
+    ///     If a parameter is NaN or infinite.
+    #[staticmethod]
+    fn lr(centre: f64, left: f64, right: f64, shape: Shape) -> PyResult<Self> {
+        core(membership::Membership::lr(centre, left, right, shape.0)).map(Self)
+    }
+
+    /// The membership function of an existing LR set.
+    ///
+    /// Parameters
+    /// ----------
+    /// set : LrSet
+    ///     The set.
+    ///
+    /// Returns
+    /// -------
+    /// Membership
+    #[staticmethod]
+    fn from_lr_set(set: LrSet) -> Self {
+        Self(membership::Membership::Lr(set.0))
+    }
+
+    /// A Gaussian ``exp(-((s - c) / width)^2)``: the robot's NS and PS labels with ``width = 1``.
+    ///
+    /// Parameters
+    /// ----------
+    /// centre : float
+    ///     The centre ``c``, finite.
+    /// width : float
+    ///     The width, ``> 0``.
+    ///
+    /// Returns
+    /// -------
+    /// Membership
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``width <= 0``.
+    /// NonFiniteError
+    ///     If a parameter is NaN or infinite.
+    #[staticmethod]
+    fn gaussian(centre: f64, width: f64) -> PyResult<Self> {
+        core(membership::Membership::gaussian(centre, width)).map(Self)
+    }
+
+    /// A falling sigmoid ``1 / (1 + exp(slope (s - c)))``: the robot's NB label, ``slope = 5, c = -1``.
+    ///
+    /// Parameters
+    /// ----------
+    /// centre : float
+    ///     The midpoint ``c``, finite.
+    /// slope : float
+    ///     The steepness, ``> 0``.
+    ///
+    /// Returns
+    /// -------
+    /// Membership
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``slope <= 0``.
+    /// NonFiniteError
+    ///     If a parameter is NaN or infinite.
+    #[staticmethod]
+    fn sigmoid_falling(centre: f64, slope: f64) -> PyResult<Self> {
+        core(membership::Membership::sigmoid_falling(centre, slope)).map(Self)
+    }
+
+    /// A rising sigmoid ``1 / (1 + exp(-slope (s - c)))``: the robot's PB label, ``slope = 5, c = 1``.
+    ///
+    /// Parameters
+    /// ----------
+    /// centre : float
+    ///     The midpoint ``c``, finite.
+    /// slope : float
+    ///     The steepness, ``> 0``.
+    ///
+    /// Returns
+    /// -------
+    /// Membership
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If ``slope <= 0``.
+    /// NonFiniteError
+    ///     If a parameter is NaN or infinite.
+    #[staticmethod]
+    fn sigmoid_rising(centre: f64, slope: f64) -> PyResult<Self> {
+        core(membership::Membership::sigmoid_rising(centre, slope)).map(Self)
+    }
+
+    /// The degree of membership of ``s``.
+    ///
+    /// Parameters
+    /// ----------
+    /// s : float or array_like
+    ///     The input value(s).
+    ///
+    /// Returns
+    /// -------
+    /// float or numpy.ndarray
+    ///     Degrees in ``[0, 1]``: a float for a scalar ``s``, else a float64 array of ``s``'s shape.
+    fn degree<'py>(&self, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        map_real(s, "s", |s| self.0.degree(s))
+    }
+
+    fn __repr__(&self) -> String {
+        match self.0 {
+            membership::Membership::Lr(set) => format!("Membership.from_lr_set({})", LrSet(set).__repr__()),
+            membership::Membership::Gaussian { centre, width } => {
+                format!("Membership.gaussian({centre:?}, {width:?})")
+            }
+            membership::Membership::SigmoidFalling { centre, slope } => {
+                format!("Membership.sigmoid_falling({centre:?}, {slope:?})")
+            }
+            membership::Membership::SigmoidRising { centre, slope } => {
+                format!("Membership.sigmoid_rising({centre:?}, {slope:?})")
+            }
+        }
+    }
+}
+
+/// A `Membership` or an `LrSet` where a label is expected.
+#[derive(FromPyObject)]
+pub(crate) enum Label {
+    Membership(Membership),
+    Lr(LrSet),
+}
+
+impl From<Label> for membership::Membership<f64> {
+    fn from(label: Label) -> Self {
+        match label {
+            Label::Membership(m) => m.0,
+            Label::Lr(set) => membership::Membership::Lr(set.0),
+        }
+    }
+}

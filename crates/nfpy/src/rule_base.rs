@@ -1,0 +1,246 @@
+//! Grid rule bases, mirroring `nfcore::rule_base` with runtime (`Dyn`) sizes.
+
+use nalgebra::Dyn;
+use nfcore::{membership, rule_base};
+use numpy::ndarray::Array2;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::convert::{self, as_array};
+use crate::error::{self, core};
+use crate::membership::{Label, Membership};
+
+type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
+
+/// A grid rule base: every combination of one label per input is a rule (5), matched with the product T-norm
+/// (A4) after a singleton fuzzifier (A2).
+///
+/// Parameters
+/// ----------
+/// inputs : sequence of int
+///     Input ``k`` reads ``state[inputs[k]]``.
+/// labels : sequence of sequence of Membership or LrSet
+///     ``labels[k]`` are the labels covering input ``k`` (at least one each).
+///
+/// Raises
+/// ------
+/// DimensionError
+///     If ``inputs`` and ``labels`` differ in length.
+/// DesignError
+///     If there is no input, an input has no labels or an index is negative.
+///
+/// Notes
+/// -----
+/// Rule ``j`` combines label ``l_k`` of every input ``k``; the first input's label varies fastest::
+///
+///     A^j(s) = prod_k A_k^{l_k}(s_k),   j = l_1 + L_1 (l_2 + L_2 (l_3 + ...)),   m = prod_k L_k
+///
+/// Examples
+/// --------
+/// >>> from neurofuzzy import GridRuleBase, Membership
+/// >>> near = Membership.gaussian(0.0, 1.0)
+/// >>> far = Membership.gaussian(2.0, 1.0)
+/// >>> base = GridRuleBase([0, 1], [[near, far], [near, far]])
+/// >>> base.rules, base.rule_labels(1)
+/// (4, (1, 0))
+#[pyclass(module = "neurofuzzy", frozen)]
+#[derive(Clone, Debug)]
+pub struct GridRuleBase(Core);
+
+#[pymethods]
+impl GridRuleBase {
+    #[new]
+    fn new(inputs: Vec<i64>, labels: Vec<Vec<Label>>) -> PyResult<Self> {
+        let inputs = inputs
+            .into_iter()
+            .enumerate()
+            .map(|(k, index)| convert::index("inputs", k, index))
+            .collect::<PyResult<Vec<usize>>>()?;
+        let labels: Vec<Vec<membership::Membership<f64>>> = labels
+            .into_iter()
+            .map(|set| set.into_iter().map(Into::into).collect())
+            .collect();
+        let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
+        core(Core::new(&inputs, &views)).map(Self)
+    }
+
+    /// The number of rules ``m``.
+    #[getter]
+    fn rules(&self) -> usize {
+        self.0.rules()
+    }
+
+    /// The number of inputs ``K``.
+    #[getter]
+    fn inputs(&self) -> usize {
+        self.0.inputs()
+    }
+
+    /// The state index each input reads.
+    #[getter]
+    fn input_indices(&self) -> Vec<usize> {
+        (0..self.0.inputs()).filter_map(|k| self.0.input_index(k)).collect()
+    }
+
+    /// The number of labels ``L_k`` of each input.
+    #[getter]
+    fn label_counts(&self) -> Vec<usize> {
+        (0..self.0.inputs()).filter_map(|k| self.0.label_count(k)).collect()
+    }
+
+    /// The smallest state length this rule base can read (the largest input index plus one).
+    #[getter]
+    fn min_state_len(&self) -> usize {
+        self.0.min_state_len()
+    }
+
+    /// The labels of input ``k``.
+    ///
+    /// Parameters
+    /// ----------
+    /// k : int
+    ///     The input, ``0 <= k < inputs``.
+    ///
+    /// Returns
+    /// -------
+    /// list of Membership
+    ///
+    /// Raises
+    /// ------
+    /// IndexError
+    ///     If ``k`` is out of range.
+    fn labels(&self, k: i64) -> PyResult<Vec<Membership>> {
+        let labels = usize::try_from(k)
+            .ok()
+            .and_then(|k| self.0.labels(k))
+            .ok_or_else(|| error::index("k", k, self.0.inputs()))?;
+        Ok(labels.iter().copied().map(Membership).collect())
+    }
+
+    /// The label of every input in rule ``rule``.
+    ///
+    /// Parameters
+    /// ----------
+    /// rule : int
+    ///     The rule, ``0 <= rule < rules``.
+    ///
+    /// Returns
+    /// -------
+    /// tuple of int
+    ///     ``labels[k]`` is the label of input ``k``; the inverse of :meth:`rule_index`.
+    ///
+    /// Raises
+    /// ------
+    /// IndexError
+    ///     If ``rule`` is out of range.
+    fn rule_labels<'py>(&self, py: Python<'py>, rule: i64) -> PyResult<Bound<'py, PyTuple>> {
+        let mut labels = vec![0; self.0.inputs()];
+        usize::try_from(rule)
+            .ok()
+            .and_then(|rule| self.0.rule_labels(rule, &mut labels))
+            .ok_or_else(|| error::index("rule", rule, self.0.rules()))?;
+        PyTuple::new(py, labels)
+    }
+
+    /// The rule whose input ``k`` has label ``labels[k]``.
+    ///
+    /// Parameters
+    /// ----------
+    /// labels : sequence of int
+    ///     One label per input, ``0 <= labels[k] < label_counts[k]``.
+    ///
+    /// Returns
+    /// -------
+    /// int
+    ///     The rule index; the inverse of :meth:`rule_labels`.
+    ///
+    /// Raises
+    /// ------
+    /// DimensionError
+    ///     If ``labels`` does not have one entry per input.
+    /// IndexError
+    ///     If a label is out of range.
+    fn rule_index(&self, labels: Vec<i64>) -> PyResult<usize> {
+        if labels.len() != self.0.inputs() {
+            return Err(error::dimension(
+                "labels",
+                &[labels.len()],
+                &format!("({},)", self.0.inputs()),
+            ));
+        }
+        let mut checked = Vec::with_capacity(labels.len());
+        for (k, &label) in labels.iter().enumerate() {
+            let count = self.0.label_count(k).unwrap_or(0);
+            match usize::try_from(label) {
+                Ok(label) if label < count => checked.push(label),
+                _ => return Err(error::index(&format!("labels[{k}]"), label, count)),
+            }
+        }
+        self.0
+            .rule_index(&checked)
+            .ok_or_else(|| error::index("labels", -1, self.0.rules()))
+    }
+
+    /// The firing strengths ``A^j(state)`` of all rules.
+    ///
+    /// Parameters
+    /// ----------
+    /// state : array_like
+    ///     A state of shape ``(n,)``, or a batch of states of shape ``(N, n)``, with ``n >= min_state_len``;
+    ///     finite.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray
+    ///     Shape ``(rules,)`` for one state, ``(N, rules)`` for a batch.
+    ///
+    /// Raises
+    /// ------
+    /// DimensionError
+    ///     If ``state`` is not 1-D or 2-D or its rows are shorter than ``min_state_len``.
+    /// NonFiniteError
+    ///     If ``state`` holds NaN or infinity.
+    fn firing_strengths<'py>(&self, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let py = state.py();
+        let array = as_array(state, "state")?;
+        let shape = array.shape().to_vec();
+        let needed = self.0.min_state_len();
+        let m = self.0.rules();
+        let wrong = || error::dimension("state", &shape, &format!("(n,) or (N, n) with n >= {needed}"));
+        let values = array.as_array();
+        let rows: Vec<f64> = values.iter().copied().collect();
+        convert::finite("state", &rows)?;
+        match *shape.as_slice() {
+            [n] if n >= needed => {
+                let out = PyArray1::<f64>::zeros(py, m, false);
+                let mut strengths = vec![0.0; m];
+                core(self.0.firing_strengths(&rows, &mut strengths))?;
+                out.readwrite().as_slice_mut()?.copy_from_slice(&strengths);
+                Ok(out.into_any())
+            }
+            [batch, n] if n >= needed => {
+                let mut out = Array2::<f64>::zeros((batch, m));
+                for (row, mut strengths) in rows.chunks_exact(n.max(1)).zip(out.rows_mut()) {
+                    let slice = strengths.as_slice_mut().ok_or_else(wrong)?;
+                    core(self.0.firing_strengths(row, slice))?;
+                }
+                Ok(PyArray2::from_owned_array(py, out).into_any())
+            }
+            _ => Err(wrong()),
+        }
+    }
+
+    fn __len__(&self) -> usize {
+        self.0.rules()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "GridRuleBase(inputs={:?}, label_counts={:?}, rules={})",
+            self.input_indices(),
+            self.label_counts(),
+            self.0.rules()
+        )
+    }
+}
