@@ -1,6 +1,10 @@
 //! Conversions between Python numbers, NumPy arrays and the `f64` slices nfcore works on.
 
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn, PyUntypedArray};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayLikeDyn, PyUntypedArray, PyUntypedArrayMethods,
+    get_array_module,
+};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
@@ -22,16 +26,31 @@ pub(crate) fn map_real<'py>(x: &Bound<'py, PyAny>, name: &str, f: impl Fn(f64) -
     Ok(out.into_pyarray(py).into_any())
 }
 
-/// `x` as a read-only `float64` array of any shape, converting lists and other dtypes.
+/// `x` as a read-only `float64` array of any shape: NumPy arrays and sequences of booleans, integers or floats.
+///
+/// Strings and other non-numeric data are refused (NumPy alone would parse `"0.5"` as a number).
 pub(crate) fn as_array<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
-    x.extract().map_err(|_: PyErr| {
-        pyo3::exceptions::PyTypeError::new_err(format!(
-            "`{name}` must be a float or an array of floats, got {}",
-            x.get_type()
-                .name()
-                .map_or_else(|_| "an object".into(), |n| n.to_string())
-        ))
-    })
+    let py = x.py();
+    let not_numeric = || {
+        let kind = x
+            .get_type()
+            .name()
+            .map_or_else(|_| "an object".into(), |n| n.to_string());
+        PyTypeError::new_err(format!("`{name}` must be a float or an array of floats, got {kind}"))
+    };
+    let array = match x.cast::<PyUntypedArray>() {
+        Ok(array) => array.clone(),
+        Err(_) => get_array_module(py)?
+            .getattr("asarray")?
+            .call1((x,))
+            .map_err(|_| not_numeric())?
+            .cast_into::<PyUntypedArray>()
+            .map_err(|_| not_numeric())?,
+    };
+    if !b"biuf".contains(&array.dtype().kind()) {
+        return Err(not_numeric());
+    }
+    array.extract().map_err(|_: PyErr| not_numeric())
 }
 
 /// Checks that every entry is finite.
