@@ -73,7 +73,7 @@ impl From<CoreError> for PyErr {
 }
 
 /// `Ok` unchanged, an nfcore error as its Python exception.
-pub(crate) fn core<T>(result: nfcore::Result<T>) -> Result<T, PyErr> {
+pub(crate) fn from_core<T>(result: nfcore::Result<T>) -> Result<T, PyErr> {
     result.map_err(|error| CoreError(error).into())
 }
 

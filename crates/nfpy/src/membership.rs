@@ -4,7 +4,7 @@ use nfcore::membership;
 use pyo3::prelude::*;
 
 use crate::convert::map_real;
-use crate::error::core;
+use crate::error::from_core;
 
 /// The shape function ``L = R`` of an LR fuzzy set, equation (14) of the paper.
 ///
@@ -177,7 +177,7 @@ impl Shape {
 
 impl Shape {
     fn checked(shape: membership::Shape<f64>) -> PyResult<Self> {
-        core(shape.validate())?;
+        from_core(shape.validate())?;
         Ok(Self(shape))
     }
 }
@@ -222,7 +222,7 @@ pub struct LrSet(pub(crate) membership::LrSet<f64>);
 impl LrSet {
     #[new]
     fn new(centre: f64, left: f64, right: f64, shape: Shape) -> PyResult<Self> {
-        core(membership::LrSet::new(centre, left, right, shape.0)).map(Self)
+        from_core(membership::LrSet::new(centre, left, right, shape.0)).map(Self)
     }
 
     /// A symmetric set, ``a_L = a_R = spread``.
@@ -248,7 +248,7 @@ impl LrSet {
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
     fn symmetric(centre: f64, spread: f64, shape: Shape) -> PyResult<Self> {
-        core(membership::LrSet::symmetric(centre, spread, shape.0)).map(Self)
+        from_core(membership::LrSet::symmetric(centre, spread, shape.0)).map(Self)
     }
 
     /// The centre ``c``.
@@ -343,7 +343,7 @@ impl Membership {
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
     fn lr(centre: f64, left: f64, right: f64, shape: Shape) -> PyResult<Self> {
-        core(membership::Membership::lr(centre, left, right, shape.0)).map(Self)
+        from_core(membership::Membership::lr(centre, left, right, shape.0)).map(Self)
     }
 
     /// The membership function of an existing LR set.
@@ -382,7 +382,7 @@ impl Membership {
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
     fn gaussian(centre: f64, width: f64) -> PyResult<Self> {
-        core(membership::Membership::gaussian(centre, width)).map(Self)
+        from_core(membership::Membership::gaussian(centre, width)).map(Self)
     }
 
     /// A falling sigmoid ``1 / (1 + exp(slope (s - c)))``: the robot's NB label, ``slope = 5, c = -1``.
@@ -406,7 +406,7 @@ impl Membership {
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
     fn sigmoid_falling(centre: f64, slope: f64) -> PyResult<Self> {
-        core(membership::Membership::sigmoid_falling(centre, slope)).map(Self)
+        from_core(membership::Membership::sigmoid_falling(centre, slope)).map(Self)
     }
 
     /// A rising sigmoid ``1 / (1 + exp(-slope (s - c)))``: the robot's PB label, ``slope = 5, c = 1``.
@@ -430,7 +430,7 @@ impl Membership {
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
     fn sigmoid_rising(centre: f64, slope: f64) -> PyResult<Self> {
-        core(membership::Membership::sigmoid_rising(centre, slope)).map(Self)
+        from_core(membership::Membership::sigmoid_rising(centre, slope)).map(Self)
     }
 
     /// The degree of membership of ``s``.

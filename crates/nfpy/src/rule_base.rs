@@ -3,12 +3,12 @@
 use nalgebra::Dyn;
 use nfcore::{membership, rule_base};
 use numpy::ndarray::Array2;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::convert::{self, as_array};
-use crate::error::{self, core};
+use crate::error::{self, from_core};
 use crate::membership::{Label, Membership};
 
 type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
@@ -62,7 +62,7 @@ impl GridRuleBase {
             .map(|set| set.into_iter().map(Into::into).collect())
             .collect();
         let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
-        core(Core::new(&inputs, &views)).map(Self)
+        from_core(Core::new(&inputs, &views)).map(Self)
     }
 
     /// The number of rules ``m``.
@@ -208,22 +208,19 @@ impl GridRuleBase {
         let needed = self.0.min_state_len();
         let m = self.0.rules();
         let wrong = || error::dimension("state", &shape, &format!("(n,) or (N, n) with n >= {needed}"));
-        let values = array.as_array();
-        let rows: Vec<f64> = values.iter().copied().collect();
-        convert::finite("state", &rows)?;
+        let values: Vec<f64> = array.as_array().iter().copied().collect();
+        convert::finite("state", &values)?;
         match *shape.as_slice() {
             [n] if n >= needed => {
-                let out = PyArray1::<f64>::zeros(py, m, false);
                 let mut strengths = vec![0.0; m];
-                core(self.0.firing_strengths(&rows, &mut strengths))?;
-                out.readwrite().as_slice_mut()?.copy_from_slice(&strengths);
-                Ok(out.into_any())
+                from_core(self.0.firing_strengths(&values, &mut strengths))?;
+                Ok(PyArray1::from_vec(py, strengths).into_any())
             }
             [batch, n] if n >= needed => {
                 let mut out = Array2::<f64>::zeros((batch, m));
-                for (row, mut strengths) in rows.chunks_exact(n.max(1)).zip(out.rows_mut()) {
+                for (row, mut strengths) in values.chunks_exact(n).zip(out.rows_mut()) {
                     let slice = strengths.as_slice_mut().ok_or_else(wrong)?;
-                    core(self.0.firing_strengths(row, slice))?;
+                    from_core(self.0.firing_strengths(row, slice))?;
                 }
                 Ok(PyArray2::from_owned_array(py, out).into_any())
             }
