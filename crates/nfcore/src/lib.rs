@@ -5,6 +5,7 @@
 //!
 //! - [`membership`]: LR membership functions (12)-(14), Gaussian and sigmoid labels.
 //! - [`rule_base`]: grid rule bases with the product T-norm.
+//! - [`riccati`]: the Riccati design (35): the stabilising `P`, the smallest feasible attenuation level γ*.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
@@ -14,6 +15,7 @@ pub mod dims;
 pub mod error;
 pub mod membership;
 pub mod real;
+pub mod riccati;
 pub mod rule_base;
 
 pub use error::{Error, Result};
