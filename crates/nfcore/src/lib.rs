@@ -9,6 +9,7 @@
 //!   the learned parameters; [`supervisor`]: the nonsingularity supervisor; [`adaptation`]: the deadzone law
 //!   (34)-(39) with projection.
 //! - [`init`] (with `alloc`): initial credits by least squares (§6.2).
+//! - [`riccati`]: the Riccati design (35): the stabilising `P`, the smallest feasible attenuation level γ*.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
@@ -29,6 +30,7 @@ mod linalg;
 pub mod membership;
 pub mod parameters;
 pub mod real;
+pub mod riccati;
 pub mod rule_base;
 pub mod supervisor;
 

@@ -1,9 +1,8 @@
 //! The closed loop of Fig. 7 with the statistics of a reproduction: the controller steps at the control period,
 //! the plant integrates by RK4 with the control held (zero-order hold).
 
-use nalgebra::{Const, DefaultAllocator, Dim, SMatrix, SVector};
-use nfcore::dims::ControllerAllocator;
-use nfcore::{Controller, Real, Reference as Target, Result};
+use nalgebra::{Const, SMatrix, SVector};
+use nfcore::{Real, Reference as Target, Result};
 use nfplants::{Plant, Reference, rk4_step};
 
 /// Running statistics of one closed-loop run, kept without storing the trajectory.
@@ -40,17 +39,36 @@ pub struct Sample<T, const N: usize, const U: usize> {
     pub in_deadzone: bool,
 }
 
+/// One control step as the loop sees it: the control and whether adaptation held still.
+#[derive(Clone, Copy, Debug)]
+pub struct Step<T, const U: usize> {
+    /// The control to hold over the next period.
+    pub u: SVector<T, U>,
+    /// Whether `Σ σ_i² ≤ d_0²`.
+    pub in_deadzone: bool,
+    /// Whether the supervisor changed Ĝ.
+    pub supervised: bool,
+}
+
+/// A controller the loop can drive: `P` is the relative degree, `U` the number of subsystems.
+pub trait Tracker<T: Real, const P: usize, const U: usize> {
+    /// One step at `state` (column `i` is `x_i`) towards `target`.
+    ///
+    /// # Errors
+    /// The controller's step errors.
+    fn track(&mut self, state: &SMatrix<T, P, U>, target: &Target<T, Const<P>, Const<U>>, dt: T) -> Result<Step<T, U>>;
+}
+
 /// Runs `controller` on `plant` from `x` for `steps` control periods of `dt`, tracking `reference`; the last
 /// `window` seconds form the tail statistics. `observe` sees every step.
 ///
-/// `P` is the relative degree and `U` the number of subsystems; the plant's state has `N = U·P` entries ordered
-/// `(y_1, …, y_1^(P−1), y_2, …)`.
+/// The plant's state has `N = U·P` entries ordered `(y_1, …, y_1^(P−1), y_2, …)`.
 ///
 /// # Errors
 /// The controller's step errors (a non-finite state means the plant diverged).
 #[allow(clippy::too_many_arguments)]
-pub fn run<T, Pl, R, K, L, M, const N: usize, const U: usize, const P: usize>(
-    controller: &mut Controller<T, Const<U>, Const<P>, K, L, M>,
+pub fn run<T, C, Pl, R, const N: usize, const U: usize, const P: usize>(
+    controller: &mut C,
     plant: &Pl,
     reference: &R,
     mut x: SVector<T, N>,
@@ -61,13 +79,9 @@ pub fn run<T, Pl, R, K, L, M, const N: usize, const U: usize, const P: usize>(
 ) -> Result<Summary<T, U>>
 where
     T: Real,
+    C: Tracker<T, P, U>,
     Pl: Plant<T, N, U>,
     R: Reference<T, U>,
-    K: Dim,
-    L: Dim,
-    M: Dim,
-    Const<U>: nalgebra::DimMul<Const<U>>,
-    DefaultAllocator: ControllerAllocator<Const<U>, Const<P>, K, L, M>,
 {
     let zero = [T::zero(); U];
     let mut sum = zero;
@@ -76,19 +90,20 @@ where
     let mut peak_u = zero;
     let mut tail_steps = 0u64;
     let mut deadzone = 0u64;
-    let start = controller.counters();
+    let mut supervised = 0u64;
     let tail_start = T::lit(steps as f64) * dt - window;
     for k in 0..steps {
         let t = T::lit(k as f64) * dt;
         let state = SMatrix::<T, P, U>::from_fn(|r, c| x.get(c * P + r).copied().unwrap_or_else(T::zero));
         let target = Target {
-            trajectory: SMatrix::<T, P, U>::from_fn(|r, c| reference.derivative(r, t).get(c).copied().unwrap_or_else(T::zero)),
+            trajectory: SMatrix::<T, P, U>::from_fn(|r, c| {
+                reference.derivative(r, t).get(c).copied().unwrap_or_else(T::zero)
+            }),
             feedforward: reference.derivative(P, t),
         };
-        let report = controller.step(&state, &target, dt)?;
-        let u = *report.u;
-        let in_deadzone = report.in_deadzone;
-        deadzone += u64::from(in_deadzone);
+        let step = controller.track(&state, &target, dt)?;
+        deadzone += u64::from(step.in_deadzone);
+        supervised += u64::from(step.supervised);
         let y_d = reference.derivative(0, t);
         let in_tail = t >= tail_start;
         tail_steps += u64::from(in_tail);
@@ -96,7 +111,7 @@ where
             let e = state[(0, i)] - y_d[i];
             sum[i] += e * e;
             max_error[i] = max_error[i].max(e.abs());
-            peak_u[i] = peak_u[i].max(u[i].abs());
+            peak_u[i] = peak_u[i].max(step.u[i].abs());
             if in_tail {
                 tail_sum[i] += e * e;
             }
@@ -105,10 +120,10 @@ where
             t,
             x,
             y_d,
-            u,
-            in_deadzone,
+            u: step.u,
+            in_deadzone: step.in_deadzone,
         });
-        rk4_step(plant, t, &mut x, &u, dt);
+        rk4_step(plant, t, &mut x, &step.u, dt);
     }
     let n = T::lit(steps.max(1) as f64);
     let tail_n = T::lit(tail_steps.max(1) as f64);
@@ -118,7 +133,7 @@ where
         rms_error_tail: tail_sum.map(|s| (s / tail_n).sqrt()),
         peak_u,
         deadzone_fraction: T::lit(deadzone as f64) / n,
-        supervisor_interventions: controller.counters().supervisor_interventions - start.supervisor_interventions,
+        supervisor_interventions: supervised,
         steps,
     })
 }

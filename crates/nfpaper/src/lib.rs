@@ -17,4 +17,4 @@ pub mod pendulum;
 pub mod rng;
 pub mod robot;
 
-pub use closed_loop::{Sample, Summary, run};
+pub use closed_loop::{Sample, Step, Summary, Tracker, run};

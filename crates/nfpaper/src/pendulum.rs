@@ -14,8 +14,8 @@
 use nalgebra::{Const, SMatrix, U1, U2, Vector1};
 use nfcore::riccati::{companion, input_vector, solve};
 use nfcore::{
-    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings,
-    Shape, Supervisor,
+    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
+    Supervisor,
 };
 
 use crate::rng::SplitMix64;
@@ -26,6 +26,22 @@ pub type PendulumController<T> = Controller<T, U1, U2, U2, Const<10>, Const<25>>
 pub type PendulumDesign<T> = Design<T, U1, U2, U2, Const<10>, Const<25>>;
 /// Its learned parameters.
 pub type PendulumParameters<T> = Parameters<T, U1, Const<25>>;
+
+impl<T: Real> crate::closed_loop::Tracker<T, 2, 1> for PendulumController<T> {
+    fn track(
+        &mut self,
+        state: &SMatrix<T, 2, 1>,
+        target: &nfcore::Reference<T, U2, U1>,
+        dt: T,
+    ) -> Result<crate::closed_loop::Step<T, 1>> {
+        let report = self.step(state, target, dt)?;
+        Ok(crate::closed_loop::Step {
+            u: *report.u,
+            in_deadzone: report.in_deadzone,
+            supervised: report.supervisor.intervened(),
+        })
+    }
+}
 
 /// α of (24): `α_1 = 10` on the position error, `α_2 = 100` on the velocity error.
 pub const ALPHA: [f64; 2] = [10.0, 100.0];

@@ -14,8 +14,8 @@
 use nalgebra::{Const, Matrix2, SMatrix, U2, U4, Vector2};
 use nfcore::riccati::{companion, input_vector, solve};
 use nfcore::{
-    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings,
-    Shape, Supervisor,
+    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
+    Supervisor,
 };
 
 /// The robot controller: two subsystems of order 2, 4 inputs with 4 labels each, 256 rules.
@@ -24,6 +24,22 @@ pub type RobotController<T> = Controller<T, U2, U2, U4, Const<16>, Const<256>>;
 pub type RobotDesign<T> = Design<T, U2, U2, U4, Const<16>, Const<256>>;
 /// Its learned parameters.
 pub type RobotParameters<T> = Parameters<T, U2, Const<256>>;
+
+impl<T: Real> crate::closed_loop::Tracker<T, 2, 2> for RobotController<T> {
+    fn track(
+        &mut self,
+        state: &SMatrix<T, 2, 2>,
+        target: &nfcore::Reference<T, U2, U2>,
+        dt: T,
+    ) -> Result<crate::closed_loop::Step<T, 2>> {
+        let report = self.step(state, target, dt)?;
+        Ok(crate::closed_loop::Step {
+            u: *report.u,
+            in_deadzone: report.in_deadzone,
+            supervised: report.supervisor.intervened(),
+        })
+    }
+}
 
 /// α_i of (24) for both joints.
 pub const ALPHA: [f64; 2] = [100.0, 65.0];
@@ -70,7 +86,12 @@ pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U4, Const<16>, Const<256>>
 /// None for these values.
 pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
     let alpha = Vector2::new(T::lit(ALPHA[0]), T::lit(ALPHA[1]));
-    let riccati = solve(&companion(&alpha)?, &input_vector(U2), &(Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
+    let riccati = solve(
+        &companion(&alpha)?,
+        &input_vector(U2),
+        &(Matrix2::identity() * T::lit(Q)),
+        T::lit(RHO),
+    )?;
     let rb = rule_base()?;
     Design::new(
         Vector2::new(rb.clone(), rb),
@@ -127,7 +148,14 @@ mod initial {
             states.extend(x.iter().copied());
             g0.extend([g[(0, 0)], g[(0, 1)], g[(1, 0)], g[(1, 1)]]);
         }
-        fit_credits(design, &states, &g0, Fit::MinimumNorm { tolerance: T::lit(1e-10) })
+        fit_credits(
+            design,
+            &states,
+            &g0,
+            Fit::MinimumNorm {
+                tolerance: T::lit(1e-10),
+            },
+        )
     }
 
     /// The initial parameters for `seed`: ω fitted, c_u uniform in (−50, 50), θc_i = ω_ii c_u,i, θa = 0.
