@@ -5,6 +5,8 @@
 //!
 //! - [`membership`]: LR membership functions (12)-(14), Gaussian and sigmoid labels.
 //! - [`rule_base`]: grid rule bases with the product T-norm.
+//! - [`fsrca`]: the standalone FS-RCA fuzzy system: two-stage rule credits, LMOM implication (15)-(16),
+//!   centre-average (10), centre-of-area (9) and max-criterion (11) defuzzifiers.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
@@ -12,11 +14,13 @@
 
 pub mod dims;
 pub mod error;
+pub mod fsrca;
 pub mod membership;
 pub mod real;
 pub mod rule_base;
 
 pub use error::{Error, Result};
+pub use fsrca::{FuzzySystem, OutputGrid};
 pub use membership::{LrSet, Membership, Shape};
 pub use real::Real;
 pub use rule_base::GridRuleBase;

@@ -1,0 +1,550 @@
+//! The fuzzy system with two-stage rule credit assignment, FS-RCA (§3, §4.1; DESIGN.md §2), as a standalone
+//! multi-input single-output system.
+//!
+//! Rule `j` of a [`GridRuleBase`] fires with the strength `A^j(s)` (product T-norm after a singleton fuzzifier,
+//! A2, A4). Its consequent is an LR set with centre `c^j` and spreads `a_L^j`, `a_R^j`, reshaped by the stage-I
+//! credit `β^j` (DESIGN.md §2, the lost (22)); the LMOM implication (15)-(16) turns it into a singleton at `c̃^j`,
+//! and the stage-II credit `ω^j` weighs the rule's recommendation (7).
+//!
+//! ```text
+//! B̃^j(u) = L((c^j − u) / (β^j a_L^j))   for u ≤ c^j                                   (22), DESIGN.md §2
+//!          R((u − c^j) / (β^j a_R^j))   for u > c^j
+//! c̃^j    = midpoint of {u : B̃^j(u) ≥ A^j} = c^j − β^j a_LR^j L⁻¹(A^j),  a_LR = (a_L − a_R)/2   (15)-(16), (23)
+//! ```
+//!
+//! Three defuzzifiers:
+//! - [`FuzzySystem::centre_average`], (10): the controller's, in closed form.
+//! - [`FuzzySystem::centre_of_area`], (9), and [`FuzzySystem::max_criterion`], (11): numerical, on an
+//!   [`OutputGrid`]. The LMOM singletons make the output set (8) a set of isolated points, on which an area or a
+//!   maximum over an interval is degenerate, so these two use the aggregated set of the min implication (the
+//!   paper's (6) with `I = min`) and the max T-conorm:
+//!
+//! ```text
+//! F(u) = max_j ω^j · min(A^j, B̃^j(u))                                                   (6), (8) with I = min
+//! ```
+//!
+//! Nothing here allocates: the caller lends the storage for the `m` firing strengths.
+//!
+//! ```
+//! use nalgebra::{Const, Vector2};
+//! use nfcore::{FuzzySystem, GridRuleBase, Membership, Shape};
+//!
+//! let shape = Shape::TypeI { b: 1.0 };
+//! let labels = [Membership::lr(0.0, 1.0, 1.0, shape)?, Membership::lr(1.0, 1.0, 1.0, shape)?];
+//! let rule_base = GridRuleBase::<f64, Const<1>, Const<2>, Const<2>>::new(&[0], &[&labels])?;
+//! let system = FuzzySystem::with_unit_credits(
+//!     rule_base,
+//!     Vector2::new(-2.0, 4.0),
+//!     Vector2::new(1.0, 1.0),
+//!     Vector2::new(1.0, 1.0),
+//!     Shape::TypeIII { b: 2.0 },
+//! )?;
+//! let mut strengths = [0.0; 2];
+//! // A = (0.75, 0.25): u = 0.75 · (−2) + 0.25 · 4
+//! let u = system.centre_average(&[0.25], &mut strengths)?;
+//! assert!((u - (-0.5)).abs() < 1e-12);
+//! # Ok::<(), nfcore::Error>(())
+//! ```
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
+
+use crate::error::{Error, Result, finite, positive, same_size};
+use crate::membership::Shape;
+use crate::real::Real;
+use crate::rule_base::GridRuleBase;
+
+/// A uniform grid over the output interval `[lo, hi]` for the numerical defuzzifiers (9) and (11).
+///
+/// ```text
+/// u_i = lo + i·h,   i = 0, …, points − 1,   h = (hi − lo) / (points − 1)   (the resolution)
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputGrid<T> {
+    lo: T,
+    hi: T,
+    points: usize,
+}
+
+impl<T: Real> OutputGrid<T> {
+    /// `points` equally spaced points from `lo` to `hi`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a non-finite bound or width `hi − lo`, [`Error::Inconsistent`] unless `lo < hi`,
+    /// [`Error::OutOfRange`] for fewer than 2 points.
+    pub fn new(lo: T, hi: T, points: usize) -> Result<Self> {
+        finite("output interval lo", lo)?;
+        finite("output interval hi", hi)?;
+        if lo >= hi {
+            return Err(Error::Inconsistent("the output interval needs lo < hi"));
+        }
+        finite("output interval width hi - lo", hi - lo)?;
+        if points < 2 {
+            return Err(Error::OutOfRange {
+                name: "grid points",
+                value: points as f64,
+                min: 2.0,
+                max: usize::MAX as f64,
+            });
+        }
+        Ok(Self { lo, hi, points })
+    }
+
+    /// The lower end `lo`.
+    pub fn lo(&self) -> T {
+        self.lo
+    }
+
+    /// The upper end `hi`.
+    pub fn hi(&self) -> T {
+        self.hi
+    }
+
+    /// The number of grid points.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The resolution `h = (hi − lo) / (points − 1)`.
+    pub fn resolution(&self) -> T {
+        (self.hi - self.lo) / T::lit((self.points - 1) as f64)
+    }
+
+    /// The grid point `u_i = lo + i·h`.
+    pub fn point(&self, i: usize) -> T {
+        self.lo + self.resolution() * T::lit(i as f64)
+    }
+}
+
+/// A multi-input single-output FS-RCA: a grid rule base, one LR consequent per rule with a shared shape, and the
+/// two stages of rule credits (§3, §4.1).
+///
+/// `K`, `L`, `M` are the rule base's dimensions (inputs, labels in all, rules): `Const<_>` needs no heap, `Dyn`
+/// needs the `alloc` feature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FuzzySystem<T, K, L, M>
+where
+    T: Real,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<K> + Allocator<L> + Allocator<M>,
+{
+    rule_base: GridRuleBase<T, K, L, M>,
+    /// Consequent centres `c^j`.
+    centres: OVector<T, M>,
+    /// Consequent left spreads `a_L^j`.
+    left_spreads: OVector<T, M>,
+    /// Consequent right spreads `a_R^j`.
+    right_spreads: OVector<T, M>,
+    /// The consequent shape `L = R`, shared by every rule.
+    shape: Shape<T>,
+    /// Stage-I credits `β^j`.
+    stage_one_credits: OVector<T, M>,
+    /// Stage-II credits `ω^j`.
+    stage_two_credits: OVector<T, M>,
+}
+
+impl<T, K, L, M> FuzzySystem<T, K, L, M>
+where
+    T: Real,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<K> + Allocator<L> + Allocator<M>,
+{
+    /// An FS-RCA over `rule_base` whose rule `j` recommends the LR set (`centres[j]`, `left_spreads[j]`,
+    /// `right_spreads[j]`, `shape`), reshaped by the stage-I credit `stage_one_credits[j]` (β) and weighted by the
+    /// stage-II credit `stage_two_credits[j]` (ω).
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] for a vector that is not `m` long; [`Error::NonFinite`] for a non-finite value;
+    /// [`Error::NonPositive`] for a spread or β `≤ 0`; [`Error::OutOfRange`] for ω `< 0`; the errors of
+    /// [`Shape::validate`]. Each names the parameter.
+    pub fn new(
+        rule_base: GridRuleBase<T, K, L, M>,
+        centres: OVector<T, M>,
+        left_spreads: OVector<T, M>,
+        right_spreads: OVector<T, M>,
+        shape: Shape<T>,
+        stage_one_credits: OVector<T, M>,
+        stage_two_credits: OVector<T, M>,
+    ) -> Result<Self> {
+        let m = rule_base.rules();
+        check_centres(m, centres.as_slice())?;
+        check_spreads("consequent left spreads a_L", m, left_spreads.as_slice())?;
+        check_spreads("consequent right spreads a_R", m, right_spreads.as_slice())?;
+        shape.validate()?;
+        check_stage_one(m, stage_one_credits.as_slice())?;
+        check_stage_two(m, stage_two_credits.as_slice())?;
+        Ok(Self {
+            rule_base,
+            centres,
+            left_spreads,
+            right_spreads,
+            shape,
+            stage_one_credits,
+            stage_two_credits,
+        })
+    }
+
+    /// As [`Self::new`] with every credit `β^j = ω^j = 1`: the plain fuzzy system without credit assignment.
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn with_unit_credits(
+        rule_base: GridRuleBase<T, K, L, M>,
+        centres: OVector<T, M>,
+        left_spreads: OVector<T, M>,
+        right_spreads: OVector<T, M>,
+        shape: Shape<T>,
+    ) -> Result<Self> {
+        let ones = centres.map(|_| T::one());
+        Self::new(rule_base, centres, left_spreads, right_spreads, shape, ones.clone(), ones)
+    }
+
+    /// The rule base.
+    pub fn rule_base(&self) -> &GridRuleBase<T, K, L, M> {
+        &self.rule_base
+    }
+
+    /// The number of rules `m`.
+    pub fn rules(&self) -> usize {
+        self.rule_base.rules()
+    }
+
+    /// The consequent centres `c^j`.
+    pub fn centres(&self) -> &OVector<T, M> {
+        &self.centres
+    }
+
+    /// The consequent left spreads `a_L^j`.
+    pub fn left_spreads(&self) -> &OVector<T, M> {
+        &self.left_spreads
+    }
+
+    /// The consequent right spreads `a_R^j`.
+    pub fn right_spreads(&self) -> &OVector<T, M> {
+        &self.right_spreads
+    }
+
+    /// The consequent shape `L = R`.
+    pub fn shape(&self) -> Shape<T> {
+        self.shape
+    }
+
+    /// The stage-I credits `β^j`.
+    pub fn stage_one_credits(&self) -> &OVector<T, M> {
+        &self.stage_one_credits
+    }
+
+    /// The stage-II credits `ω^j`.
+    pub fn stage_two_credits(&self) -> &OVector<T, M> {
+        &self.stage_two_credits
+    }
+
+    /// Replaces the consequent centres `c^j`; nothing changes on error.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] unless `m` long, [`Error::NonFinite`] for a non-finite centre.
+    pub fn set_centres(&mut self, centres: &[T]) -> Result<()> {
+        check_centres(self.rules(), centres)?;
+        self.centres.as_mut_slice().copy_from_slice(centres);
+        Ok(())
+    }
+
+    /// Replaces the stage-I credits `β^j`; nothing changes on error.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] unless `m` long, [`Error::NonFinite`] or [`Error::NonPositive`] for a β that is not
+    /// finite and `> 0`.
+    pub fn set_stage_one_credits(&mut self, credits: &[T]) -> Result<()> {
+        check_stage_one(self.rules(), credits)?;
+        self.stage_one_credits.as_mut_slice().copy_from_slice(credits);
+        Ok(())
+    }
+
+    /// Replaces the stage-II credits `ω^j`; nothing changes on error.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] unless `m` long, [`Error::NonFinite`] or [`Error::OutOfRange`] for an ω that is not
+    /// finite and `≥ 0`.
+    pub fn set_stage_two_credits(&mut self, credits: &[T]) -> Result<()> {
+        check_stage_two(self.rules(), credits)?;
+        self.stage_two_credits.as_mut_slice().copy_from_slice(credits);
+        Ok(())
+    }
+
+    /// The firing strengths `A^j(s)` of the rules for the crisp input `state`, written to `strengths` (`m` long).
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] for a short `state` or a `strengths` that is not `m` long, [`Error::NonFinite`] if
+    /// an entry of `state` that the rule base reads is not finite.
+    pub fn firing_strengths(&self, state: &[T], strengths: &mut [T]) -> Result<()> {
+        self.rule_base.firing_strengths(state, strengths)?;
+        let read_finite = (0..self.rule_base.inputs())
+            .filter_map(|k| self.rule_base.input_index(k))
+            .all(|i| state.get(i).is_none_or(|s| s.is_finite()));
+        if read_finite { Ok(()) } else { Err(Error::NonFinite("state")) }
+    }
+
+    /// The stage-I reshaped consequent `B̃^j(u)` of rule `rule` (DESIGN.md §2, the lost (22)); `None` if
+    /// `rule ≥ m`.
+    ///
+    /// ```text
+    /// B̃^j(u) = L((c^j − u) / (β^j a_L^j))   for u ≤ c^j,     R((u − c^j) / (β^j a_R^j))   otherwise
+    /// ```
+    ///
+    /// A credit `β < 1` narrows the set (a more precise recommendation), `β > 1` broadens it.
+    pub fn reshaped_consequent(&self, rule: usize, u: T) -> Option<T> {
+        self.consequent(rule).map(|set| set.degree(self.shape, u))
+    }
+
+    /// The LMOM location `c̃^j` of rule `rule` fired with the strength `degree` (15)-(16), in closed form: the
+    /// midpoint of the α-cut `{u : B̃^j(u) ≥ A}`, which runs from `c − β a_L L⁻¹(A)` to `c + β a_R L⁻¹(A)`.
+    /// `None` if `rule ≥ m`.
+    ///
+    /// ```text
+    /// c̃^j = c^j − β^j a_LR^j L⁻¹(A^j),     a_LR^j = (a_L^j − a_R^j) / 2                    (16), (23)
+    /// ```
+    ///
+    /// `degree` is clamped to `[0, 1]`. For `A = 0` the rule does not fire and its α-cut is the whole line (or,
+    /// for TYPE II and III, `L⁻¹(0) = ∞`): the location is then defined as the centre `c^j`. It carries no
+    /// weight in any defuzzifier. A NaN degree gives NaN.
+    pub fn lmom_location(&self, rule: usize, degree: T) -> Option<T> {
+        self.consequent(rule).map(|set| set.lmom_location(self.shape, degree))
+    }
+
+    /// The aggregated output set `F(u) = max_j ω^j min(A^j, B̃^j(u))` (min implication, max T-conorm, (6) and (8)
+    /// with `I = min`) at `u`, for firing strengths `strengths` already computed (e.g. by
+    /// [`Self::firing_strengths`]). The basis of [`Self::centre_of_area`] and [`Self::max_criterion`].
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] unless `strengths` is `m` long.
+    pub fn aggregated_set(&self, strengths: &[T], u: T) -> Result<T> {
+        same_size("firing strengths", self.rules(), strengths.len())?;
+        Ok(self.aggregate(strengths, u))
+    }
+
+    /// Centre-average defuzzification (10) with the LMOM locations (16), the controller's defuzzifier.
+    ///
+    /// ```text
+    /// u = Σ_j ω^j A^j c̃^j / Σ_j ω^j A^j,     A^j c̃^j = A^j c^j − β^j a_LR^j · A^j L⁻¹(A^j)        (10), (16)
+    /// ```
+    ///
+    /// The product `A L⁻¹(A)` is the [spread regressor](Shape::spread_regressor), finite as `A → 0`; rules with
+    /// `A^j = 0` are left out. `strengths` (`m` long) receives the firing strengths.
+    ///
+    /// # Errors
+    /// As [`Self::firing_strengths`]; [`Error::NoRuleFired`] if `Σ ω^j A^j = 0`; [`Error::NonFinite`] naming
+    /// `defuzzified output u` if the result overflows.
+    pub fn centre_average(&self, state: &[T], strengths: &mut [T]) -> Result<T> {
+        self.firing_strengths(state, strengths)?;
+        let mut numerator = T::zero();
+        let mut denominator = T::zero();
+        for (j, &a) in strengths.iter().enumerate() {
+            let (Some(set), Some(&omega)) = (self.consequent(j), self.stage_two_credits.as_slice().get(j)) else {
+                continue;
+            };
+            if a > T::zero() {
+                let spread_term = set.credit * set.skew() * self.shape.spread_regressor(a);
+                numerator += omega * (a * set.centre - spread_term);
+                denominator += omega * a;
+            }
+        }
+        output(numerator, denominator)
+    }
+
+    /// Centre-of-area defuzzification (9) of the aggregated set `F` (see [`Self::aggregated_set`]), integrated by
+    /// the trapezoid rule on `grid`.
+    ///
+    /// ```text
+    /// u = ∫ F(u) u du / ∫ F(u) du  ≈  Σ_i w_i F(u_i) u_i / Σ_i w_i F(u_i),   w_0 = w_last = ½, else 1     (9)
+    /// ```
+    ///
+    /// The part of `F` outside `[lo, hi]` is ignored. For a piecewise smooth `F` the quadrature error is of order
+    /// `h²` with the resolution `h = (hi − lo)/(points − 1)`, so the result is well within `h` of the exact
+    /// centroid over `[lo, hi]`. Cost: `points · m` consequent evaluations. `strengths` (`m` long) receives the
+    /// firing strengths.
+    ///
+    /// # Errors
+    /// As [`Self::centre_average`]; [`Error::Inconsistent`] if `F` vanishes at every grid point (the interval
+    /// misses every fired rule's support).
+    pub fn centre_of_area(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
+        self.fire_any(state, strengths)?;
+        let (lo, h, last) = (grid.lo(), grid.resolution(), grid.points() - 1);
+        let mut moment = T::zero();
+        let mut area = T::zero();
+        for i in 0..grid.points() {
+            let weight = if i == 0 || i == last { T::lit(0.5) } else { T::one() };
+            let index = T::lit(i as f64);
+            let f = weight * self.aggregate(strengths, lo + h * index);
+            // Moments about lo, in units of h: keeps the sum accurate for an interval far from zero.
+            moment += f * index;
+            area += f;
+        }
+        if area <= T::zero() {
+            return Err(Error::Inconsistent(
+                "the aggregated output set vanishes on the whole output grid: widen [lo, hi]",
+            ));
+        }
+        let u = lo + h * (moment / area);
+        finite("defuzzified output u", u)
+    }
+
+    /// Max-criterion defuzzification (11) of the aggregated set `F` (see [`Self::aggregated_set`]) on `grid`: the
+    /// mean of the grid points at which `F` attains its largest grid value (mean of maxima).
+    ///
+    /// ```text
+    /// u = mean { u_i : F(u_i) = max_k F(u_k) }                                                      (11)
+    /// ```
+    ///
+    /// The maximum of `F` is `max_j ω^j A^j`, reached on that rule's whole α-cut, so (11) alone does not pick a
+    /// point: the mean of maxima is the centre of that plateau to within the resolution `h`, and the mean of
+    /// all plateaus if rules tie. Cost: `points · m` consequent evaluations. `strengths` (`m` long) receives
+    /// the firing strengths.
+    ///
+    /// # Errors
+    /// As [`Self::centre_of_area`].
+    pub fn max_criterion(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
+        self.fire_any(state, strengths)?;
+        let (lo, h) = (grid.lo(), grid.resolution());
+        let mut best = T::zero();
+        // Indices of the maxima, summed exactly: at most 2^64 indices below 2^64.
+        let mut index_sum: u128 = 0;
+        let mut count: u128 = 0;
+        for i in 0..grid.points() {
+            let f = self.aggregate(strengths, lo + h * T::lit(i as f64));
+            if f > best {
+                best = f;
+                index_sum = i as u128;
+                count = 1;
+            } else if f == best && count > 0 {
+                index_sum += i as u128;
+                count += 1;
+            }
+        }
+        if count == 0 {
+            return Err(Error::Inconsistent(
+                "the aggregated output set vanishes on the whole output grid: widen [lo, hi]",
+            ));
+        }
+        let mean_index = T::lit(index_sum as f64 / count as f64);
+        finite("defuzzified output u", lo + h * mean_index)
+    }
+
+    /// Rule `j`'s consequent parameters, if `j < m`.
+    #[inline]
+    fn consequent(&self, j: usize) -> Option<Consequent<T>> {
+        Some(Consequent {
+            centre: *self.centres.as_slice().get(j)?,
+            left: *self.left_spreads.as_slice().get(j)?,
+            right: *self.right_spreads.as_slice().get(j)?,
+            credit: *self.stage_one_credits.as_slice().get(j)?,
+        })
+    }
+
+    /// `F(u)` for strengths of the right length.
+    #[inline]
+    fn aggregate(&self, strengths: &[T], u: T) -> T {
+        let mut f = T::zero();
+        for (j, (&a, &omega)) in strengths.iter().zip(self.stage_two_credits.iter()).enumerate() {
+            if a > T::zero()
+                && let Some(set) = self.consequent(j)
+            {
+                f = f.max(omega * a.min(set.degree(self.shape, u)));
+            }
+        }
+        f
+    }
+
+    /// The firing strengths, and [`Error::NoRuleFired`] unless some rule fires with a nonzero credit.
+    fn fire_any(&self, state: &[T], strengths: &mut [T]) -> Result<()> {
+        self.firing_strengths(state, strengths)?;
+        let weight = strengths
+            .iter()
+            .zip(self.stage_two_credits.iter())
+            .fold(T::zero(), |sum, (&a, &omega)| sum + omega * a);
+        if weight > T::zero() { Ok(()) } else { Err(Error::NoRuleFired) }
+    }
+}
+
+/// One rule's consequent and stage-I credit, copied out for evaluation.
+#[derive(Clone, Copy)]
+struct Consequent<T> {
+    centre: T,
+    left: T,
+    right: T,
+    credit: T,
+}
+
+impl<T: Real> Consequent<T> {
+    /// `B̃(u)`, (22) as decided in DESIGN.md §2.
+    #[inline]
+    fn degree(&self, shape: Shape<T>, u: T) -> T {
+        if u <= self.centre {
+            shape.eval((self.centre - u) / (self.credit * self.left))
+        } else {
+            shape.eval((u - self.centre) / (self.credit * self.right))
+        }
+    }
+
+    /// `a_LR = (a_L − a_R)/2`.
+    #[inline]
+    fn skew(&self) -> T {
+        (self.left - self.right) * T::lit(0.5)
+    }
+
+    /// `c̃ = c − β a_LR L⁻¹(A)`, and `c` for `A = 0`, (16).
+    #[inline]
+    fn lmom_location(&self, shape: Shape<T>, degree: T) -> T {
+        let a = degree.min(T::one());
+        if a <= T::zero() {
+            return self.centre;
+        }
+        self.centre - self.credit * self.skew() * shape.inverse(a)
+    }
+}
+
+/// `numerator / denominator`, or [`Error::NoRuleFired`] for a zero denominator.
+fn output<T: Real>(numerator: T, denominator: T) -> Result<T> {
+    if denominator > T::zero() {
+        finite("defuzzified output u", numerator / denominator)
+    } else {
+        Err(Error::NoRuleFired)
+    }
+}
+
+fn check_centres<T: Real>(m: usize, centres: &[T]) -> Result<()> {
+    same_size("consequent centres c", m, centres.len())?;
+    centres
+        .iter()
+        .try_for_each(|&c| finite("consequent centres c", c).map(|_| ()))
+}
+
+fn check_spreads<T: Real>(name: &'static str, m: usize, spreads: &[T]) -> Result<()> {
+    same_size(name, m, spreads.len())?;
+    spreads.iter().try_for_each(|&a| positive(name, a).map(|_| ()))
+}
+
+fn check_stage_one<T: Real>(m: usize, credits: &[T]) -> Result<()> {
+    check_spreads("stage-I credits beta", m, credits)
+}
+
+fn check_stage_two<T: Real>(m: usize, credits: &[T]) -> Result<()> {
+    const NAME: &str = "stage-II credits omega";
+    same_size(NAME, m, credits.len())?;
+    credits.iter().try_for_each(|&omega| {
+        finite(NAME, omega)?;
+        if omega < T::zero() {
+            Err(Error::OutOfRange {
+                name: NAME,
+                value: omega.to_f64(),
+                min: 0.0,
+                max: f64::INFINITY,
+            })
+        } else {
+            Ok(())
+        }
+    })
+}
