@@ -387,16 +387,18 @@ where
     pub fn centre_of_area(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
         self.fire_any(state, strengths)?;
         let (lo, h, last) = (grid.lo(), grid.resolution(), grid.points() - 1);
-        let mut moment = T::zero();
-        let mut area = T::zero();
+        // Compensated sums: an f32 sum over thousands of points would otherwise lose digits.
+        let mut moment = CompensatedSum::default();
+        let mut area = CompensatedSum::default();
         for i in 0..grid.points() {
             let weight = if i == 0 || i == last { T::lit(0.5) } else { T::one() };
             let index = T::lit(i as f64);
             let f = weight * self.aggregate(strengths, lo + h * index);
             // Moments about lo, in units of h: keeps the sum accurate for an interval far from zero.
-            moment += f * index;
-            area += f;
+            moment.add(f * index);
+            area.add(f);
         }
+        let (moment, area) = (moment.sum, area.sum);
         if area <= T::zero() {
             return Err(Error::Inconsistent(
                 "the aggregated output set vanishes on the whole output grid: widen [lo, hi]",
@@ -521,6 +523,31 @@ impl<T: Real> Consequent<T> {
             return self.centre;
         }
         self.centre - self.credit * self.skew() * shape.inverse(a)
+    }
+}
+
+/// Kahan's compensated summation: the rounding error of each addition is carried into the next.
+struct CompensatedSum<T> {
+    sum: T,
+    carry: T,
+}
+
+impl<T: Real> Default for CompensatedSum<T> {
+    fn default() -> Self {
+        Self {
+            sum: T::zero(),
+            carry: T::zero(),
+        }
+    }
+}
+
+impl<T: Real> CompensatedSum<T> {
+    #[inline]
+    fn add(&mut self, value: T) {
+        let corrected = value - self.carry;
+        let sum = self.sum + corrected;
+        self.carry = (sum - self.sum) - corrected;
+        self.sum = sum;
     }
 }
 
