@@ -10,6 +10,8 @@
 //!   (34)-(39) with projection.
 //! - [`init`] (with `alloc`): initial credits by least squares (§6.2).
 //! - [`riccati`]: the Riccati design (35): the stabilising `P`, the smallest feasible attenuation level γ*.
+//! - [`fsrca`]: the standalone FS-RCA fuzzy system: two-stage rule credits, LMOM implication (15)-(16),
+//!   centre-average (10), centre-of-area (9) and max-criterion (11) defuzzifiers.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
@@ -24,6 +26,7 @@ pub mod controller;
 pub mod design;
 pub mod dims;
 pub mod error;
+pub mod fsrca;
 #[cfg(feature = "alloc")]
 pub mod init;
 mod linalg;
@@ -38,6 +41,7 @@ pub use adaptation::{Bounds, Deadzone, Projection};
 pub use controller::{Cascade, Controller, Counters, Reference, StepReport};
 pub use design::{Design, Gains, Settings};
 pub use error::{Error, Result};
+pub use fsrca::{FuzzySystem, OutputGrid};
 pub use membership::{LrSet, Membership, Shape};
 pub use parameters::Parameters;
 pub use real::Real;
