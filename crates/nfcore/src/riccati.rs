@@ -482,6 +482,31 @@ where
     value.is_finite().then_some(value)
 }
 
+/// The stabilising `P_i` of every subsystem: column `i` of `alpha` is α_i of (24), `A_i` its [`companion`]
+/// matrix, with one `Q` and one ρ for all (as in §7).
+///
+/// # Errors
+/// The errors of [`companion`] and [`solve`] (the first failing subsystem's).
+pub fn subsystem_solutions<T, P, N>(
+    alpha: &OMatrix<T, P, N>,
+    q: &OMatrix<T, P, P>,
+    rho: T,
+) -> Result<OVector<OMatrix<T, P, P>, N>>
+where
+    T: Real,
+    P: DimMin<P, Output = P>,
+    N: Dim,
+    DefaultAllocator: Allocator<P, P> + Allocator<P> + Allocator<P, N> + Allocator<N>,
+{
+    let (p, n) = alpha.shape_generic();
+    let b = input_vector(p);
+    let mut solutions = OVector::from_element_generic(n, U1, OMatrix::zeros_generic(p, p));
+    for (solution, column) in solutions.iter_mut().zip(alpha.column_iter()) {
+        *solution = solve(&companion(&column.into_owned())?, &b, q, rho)?.p;
+    }
+    Ok(solutions)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

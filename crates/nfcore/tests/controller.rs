@@ -78,25 +78,31 @@ fn symmetric_variant_keeps_credits_equal_bit_for_bit() {
     }
 }
 
-#[test]
-fn parameters_stay_in_the_widened_box_under_adversarial_inputs() {
-    let mut rng = Rng(5);
-    let mut ctrl = random_controller(2, false, Projection::Componentwise, &mut rng);
-    let b = ctrl.design().settings().bounds;
-    let mut projected = 0;
-    for _ in 0..20_000 {
-        // Large errors and references drive every parameter outward as fast as the gains allow.
-        let x = DMatrix::from_fn(2, 2, |_, _| rng.uniform(-3.0, 3.0));
-        let dt = rng.uniform(1e-4, 5e-2);
-        if let Ok(report) = ctrl.step(&x, &reference(2, &mut rng, 50.0), dt) {
-            projected += report.projected;
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// Whatever the inputs, every parameter stays in M widened by ε*, for both projections' box-keeping form.
+    #[test]
+    fn parameters_stay_in_the_widened_box_under_adversarial_inputs(
+        seed in 1u64..u64::MAX,
+        scale in 1.0f64..100.0,
+        symmetric in proptest::bool::ANY,
+    ) {
+        let mut rng = Rng(seed);
+        let mut ctrl = random_controller(2, symmetric, Projection::Componentwise, &mut rng);
+        let b = ctrl.design().settings().bounds;
+        for _ in 0..2_000 {
+            // Large errors and references drive every parameter outward as fast as the gains allow.
+            let x = DMatrix::from_fn(2, 2, |_, _| rng.uniform(-3.0, 3.0));
+            let dt = rng.uniform(1e-4, 5e-2);
+            let _ = ctrl.step(&x, &reference(2, &mut rng, scale), dt);
+            let p = ctrl.parameters();
+            proptest::prop_assert!(p.theta_c.iter().all(|v| v.abs() <= b.centres + b.boundary_layer));
+            proptest::prop_assert!(p.theta_a.iter().all(|v| v.abs() <= b.spreads + b.boundary_layer));
+            proptest::prop_assert!(p.omega.iter().all(|v| v.abs() <= b.credits + b.boundary_layer));
         }
-        let p = ctrl.parameters();
-        assert!(p.theta_c.iter().all(|v| v.abs() <= b.centres + b.boundary_layer));
-        assert!(p.theta_a.iter().all(|v| v.abs() <= b.spreads + b.boundary_layer));
-        assert!(p.omega.iter().all(|v| v.abs() <= b.credits + b.boundary_layer));
+        proptest::prop_assert!(ctrl.counters().projections > 0, "the inputs must reach the bounds");
     }
-    assert!(projected > 0, "the inputs must reach the bounds");
 }
 
 #[test]

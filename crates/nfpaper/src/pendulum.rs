@@ -12,7 +12,7 @@
 //! | d_0, δ | 0.005, 0.1 | DESIGN.md §5 |
 
 use nalgebra::{Const, SMatrix, U1, U2, Vector1};
-use nfcore::riccati::{companion, input_vector, solve};
+use nfcore::riccati::subsystem_solutions;
 use nfcore::{
     Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
     Supervisor,
@@ -78,15 +78,13 @@ pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U2, Const<10>, Const<25>>>
 /// # Errors
 /// [`nfcore::Error::Infeasible`] if ρ were infeasible; none for these values.
 pub fn design<T: Real>(deadzone: T) -> Result<PendulumDesign<T>> {
-    let alpha = nalgebra::Vector2::new(T::lit(ALPHA[0]), T::lit(ALPHA[1]));
-    let a = companion(&alpha)?;
-    let b = input_vector(U2);
-    let riccati = solve(&a, &b, &(nalgebra::Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
+    let alpha = SMatrix::<T, 2, 1>::new(T::lit(ALPHA[0]), T::lit(ALPHA[1]));
+    let riccati = subsystem_solutions(&alpha, &(nalgebra::Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
     Design::new(
         Vector1::new(rule_base()?),
         Shape::TypeIII { b: T::lit(2.0) },
-        SMatrix::<T, 2, 1>::new(alpha[0], alpha[1]),
-        Vector1::new(riccati.p),
+        alpha,
+        riccati,
         Gains {
             centres: Vector1::new(T::lit(1.0 / 0.02)),
             spreads: Vector1::new(T::lit(1.0 / 0.01)),

@@ -12,7 +12,7 @@
 //! | d_0, δ | 0.01 (and 0.5 for Fig. 12's second run), 0.02 | DESIGN.md §5 |
 
 use nalgebra::{Const, Matrix2, SMatrix, U2, U4, Vector2};
-use nfcore::riccati::{companion, input_vector, solve};
+use nfcore::riccati::subsystem_solutions;
 use nfcore::{
     Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
     Supervisor,
@@ -85,19 +85,14 @@ pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U4, Const<16>, Const<256>>
 /// # Errors
 /// None for these values.
 pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
-    let alpha = Vector2::new(T::lit(ALPHA[0]), T::lit(ALPHA[1]));
-    let riccati = solve(
-        &companion(&alpha)?,
-        &input_vector(U2),
-        &(Matrix2::identity() * T::lit(Q)),
-        T::lit(RHO),
-    )?;
+    let alpha = SMatrix::<T, 2, 2>::from_fn(|r, _| T::lit(ALPHA[r]));
+    let riccati = subsystem_solutions(&alpha, &(Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
     let rb = rule_base()?;
     Design::new(
         Vector2::new(rb.clone(), rb),
         Shape::TypeIII { b: T::lit(2.0) },
-        SMatrix::<T, 2, 2>::from_fn(|r, _| alpha[r]),
-        Vector2::new(riccati.p, riccati.p),
+        alpha,
+        riccati,
         Gains {
             centres: Vector2::new(T::lit(1.0 / 0.005), T::lit(1.0 / 0.005)),
             spreads: Vector2::new(T::one(), T::one()),
