@@ -15,6 +15,73 @@
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it).
+//!
+//! ## In a firmware control loop
+//!
+//! With `Const` sizes a [`Controller`] is a plain value of fixed size: no allocator is involved, so it can live in
+//! the stack frame of `main` (or in a `static`) and be stepped at every control period. A loop in the shape of
+//! firmware, with a small design built inline: one subsystem of order 2, three labels on each of (x, ẋ), 9 rules,
+//! on the double integrator `ẍ = u` as a stand-in for the plant.
+//!
+//! ```
+//! use nalgebra::{Const, Matrix2, SMatrix, U1, U2, Vector1, Vector2};
+//! use nfcore::riccati::{companion, input_vector, solve};
+//! use nfcore::{
+//!     Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Reference, Settings,
+//!     Shape, Supervisor,
+//! };
+//!
+//! /// One subsystem (N = 1) of order 2 (P = 2), 2 rule inputs, 3 + 3 labels, 9 rules.
+//! type Tracker = Controller<f32, U1, U2, U2, Const<6>, Const<9>>;
+//!
+//! fn design() -> nfcore::Result<Tracker> {
+//!     let shape = Shape::TypeIII { b: 2.0 };
+//!     let mut labels = [Membership::Gaussian { centre: 0.0, width: 1.0 }; 3];
+//!     for (label, centre) in labels.iter_mut().zip([-0.5, 0.0, 0.5]) {
+//!         *label = Membership::lr(centre, 0.5, 0.5, shape)?;
+//!     }
+//!     let rule_base = GridRuleBase::new(&[0, 1], &[&labels, &labels])?;
+//!     let alpha = Vector2::new(25.0, 10.0); // s² + 10 s + 25: both error poles at −5
+//!     let riccati = solve(&companion(&alpha)?, &input_vector(U2), &(Matrix2::identity() * 10.0), 0.5)?;
+//!     let settings = Settings {
+//!         bounds: Bounds { centres: 20.0, spreads: 5.0, credits: 2.0, boundary_layer: 0.05 },
+//!         deadzone: 0.01,
+//!         supervisor: Supervisor::SymmetricPositiveDefinite { delta: 0.1 },
+//!         projection: Projection::Componentwise,
+//!         symmetric: false,
+//!         adapt_spreads: false,
+//!     };
+//!     let gains = Gains { centres: Vector1::new(20.0), spreads: Vector1::new(1.0), credits: SMatrix::<f32, 1, 1>::new(0.5) };
+//!     let design = Design::new(Vector1::new(rule_base), shape, alpha, Vector1::new(riccati.p), gains, settings)?;
+//!     Controller::new(design, Parameters::from_slices(1, 9, &[0.0; 9], &[0.0; 9], &[0.0; 9])?)
+//! }
+//!
+//! fn main() {
+//!     // Built once at start-up, in this stack frame: a bad design is reported here, before the loop runs.
+//!     let mut controller = design().expect("a feasible design");
+//!     let dt = 1e-3_f32;
+//!     let (mut x, mut v, mut t, mut error) = (0.0_f32, 0.0_f32, 0.0_f32, 0.0_f32);
+//!     // Firmware loops for ever, once per timer tick; here 5 s at 1 kHz.
+//!     for _ in 0..5000 {
+//!         let (s, c) = (0.5 * t).sin_cos();
+//!         let target = Reference {
+//!             trajectory: SMatrix::<f32, 2, 1>::new(0.3 * s, 0.15 * c),
+//!             feedforward: Vector1::new(-0.075 * s),
+//!         };
+//!         error = x - 0.3 * s;
+//!         let u = match controller.step(&SMatrix::<f32, 2, 1>::new(x, v), &target, dt) {
+//!             Ok(report) => report.u[0],
+//!             // A non-finite measurement or a singular Ĝ: hold the plant safe and keep the loop alive.
+//!             Err(_) => 0.0,
+//!         };
+//!         // Apply u for one period: here, integrate the stand-in plant.
+//!         v += u * dt;
+//!         x += v * dt;
+//!         t += dt;
+//!     }
+//!     assert!(error.abs() < 0.01, "tracking error {error}");
+//! }
+//! ```
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
