@@ -5,12 +5,33 @@ The numerical work happens in a Rust core (``nfcore``); this package exposes it 
 - Membership functions: :class:`Shape` (TYPE I-IV of (14)), :class:`LrSet` (12)-(13) and :class:`Membership`
   (LR sets, Gaussians, sigmoids).
 - Rule bases: :class:`GridRuleBase` with the product T-norm.
+- The standalone fuzzy system with rule credit assignment: :class:`FuzzySystem`.
+- The Riccati design (35): :func:`companion`, :func:`input_vector`, :func:`gamma_star`, :func:`solve_riccati`.
+- The adaptive controller: :class:`Controller` (its steps return :class:`StepResult`) and the least-squares
+  initial credits :func:`fit_credits`.
+- The paper's plants: :class:`InvertedPendulum` (57) and :class:`TwoLinkRobot` (58)-(60).
 - Exceptions: :mod:`neurofuzzy.errors`, all subclasses of ``ValueError``.
 """
 
 from __future__ import annotations
 
-from neurofuzzy._core import GridRuleBase, LrSet, Membership, Shape, __version__
+from neurofuzzy._core import (
+    Controller,
+    FuzzySystem,
+    GridRuleBase,
+    InvertedPendulum,
+    LrSet,
+    Membership,
+    Shape,
+    StepResult,
+    TwoLinkRobot,
+    __version__,
+    companion,
+    fit_credits,
+    gamma_star,
+    input_vector,
+    solve_riccati,
+)
 from neurofuzzy.errors import (
     ConvergenceError,
     DesignError,
@@ -28,6 +49,16 @@ __all__ = [
     "LrSet",
     "Membership",
     "GridRuleBase",
+    "FuzzySystem",
+    "companion",
+    "input_vector",
+    "gamma_star",
+    "solve_riccati",
+    "Controller",
+    "StepResult",
+    "fit_credits",
+    "InvertedPendulum",
+    "TwoLinkRobot",
     "NeuroFuzzyError",
     "DesignError",
     "InfeasibleDesignError",

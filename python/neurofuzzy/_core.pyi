@@ -1,16 +1,60 @@
 """Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead."""
 
 from collections.abc import Sequence
-from typing import ClassVar, Union, final, overload
+from typing import Any, ClassVar, Literal, Optional, TypedDict, Union, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["__version__", "Shape", "LrSet", "Membership", "GridRuleBase"]
+__all__ = [
+    "__version__",
+    "Shape",
+    "LrSet",
+    "Membership",
+    "GridRuleBase",
+    "FuzzySystem",
+    "companion",
+    "input_vector",
+    "gamma_star",
+    "solve_riccati",
+    "Controller",
+    "StepResult",
+    "fit_credits",
+    "InvertedPendulum",
+    "TwoLinkRobot",
+]
 
 __version__: str
 
 _Label = Union[Membership, LrSet]
+_Array = NDArray[np.float64]
+_FloatOrArray = Union[float, ArrayLike]
+
+class _Parameters(TypedDict):
+    theta_c: _Array
+    theta_a: _Array
+    omega: _Array
+
+class _Counters(TypedDict):
+    steps: int
+    adaptations: int
+    deadzone: int
+    supervisor_interventions: int
+    projections: int
+
+class _Cascade(TypedDict):
+    d: _Array
+    c: _Array
+    u0: _Array
+    w: Optional[_Array]
+    cascade_u: Optional[_Array]
+    u: _Array
+
+class _CreditFit(TypedDict):
+    omega: _Array
+    rms_residual: float
+    max_residual: float
+    clipped: int
 
 @final
 class Shape:
@@ -102,3 +146,213 @@ class GridRuleBase:
     def rule_index(self, labels: Sequence[int]) -> int: ...
     def firing_strengths(self, state: ArrayLike) -> NDArray[np.float64]: ...
     def __len__(self) -> int: ...
+
+@final
+class FuzzySystem:
+    """A multi-input single-output fuzzy system with two-stage rule credit assignment, FS-RCA."""
+
+    def __new__(
+        cls,
+        rule_base: GridRuleBase,
+        centres: ArrayLike,
+        left_spreads: ArrayLike,
+        right_spreads: ArrayLike,
+        shape: Shape,
+        stage_one_credits: Optional[ArrayLike] = None,
+        stage_two_credits: Optional[ArrayLike] = None,
+    ) -> FuzzySystem: ...
+    @property
+    def rule_base(self) -> GridRuleBase: ...
+    @property
+    def rules(self) -> int: ...
+    @property
+    def centres(self) -> _Array: ...
+    @property
+    def left_spreads(self) -> _Array: ...
+    @property
+    def right_spreads(self) -> _Array: ...
+    @property
+    def shape(self) -> Shape: ...
+    @property
+    def stage_one_credits(self) -> _Array: ...
+    @property
+    def stage_two_credits(self) -> _Array: ...
+    def firing_strengths(self, state: ArrayLike) -> _Array: ...
+    def lmom_locations(self, state: ArrayLike) -> _Array: ...
+    def centre_average(self, state: ArrayLike) -> float: ...
+    def centre_of_area(self, state: ArrayLike, lo: float, hi: float, points: int) -> float: ...
+    def max_criterion(self, state: ArrayLike, lo: float, hi: float, points: int) -> float: ...
+
+def companion(alpha: ArrayLike) -> _Array: ...
+def input_vector(p: int) -> _Array: ...
+def gamma_star(A: ArrayLike, b: ArrayLike, Q: ArrayLike) -> float: ...
+def solve_riccati(A: ArrayLike, b: ArrayLike, Q: ArrayLike, rho: float) -> _Array: ...
+
+@final
+class StepResult:
+    """What one control step did."""
+
+    @property
+    def u(self) -> _Array: ...
+    @property
+    def sigma(self) -> _Array: ...
+    @property
+    def in_deadzone(self) -> bool: ...
+    @property
+    def adapted(self) -> bool: ...
+    @property
+    def projected(self) -> int: ...
+    @property
+    def supervisor_raised(self) -> int: ...
+    @property
+    def coupling_scale(self) -> float: ...
+    @property
+    def supervised(self) -> bool: ...
+    @property
+    def lyapunov(self) -> float: ...
+
+@final
+class Controller:
+    """The adaptive neuro-fuzzy decoupling controller: the control law (32) with the deadzone adaptation (34)."""
+
+    def __new__(
+        cls,
+        rule_bases: Union[GridRuleBase, Sequence[GridRuleBase]],
+        alpha: ArrayLike,
+        *,
+        q: Optional[_FloatOrArray] = None,
+        rho: float = 0.5,
+        riccati: Optional[ArrayLike] = None,
+        shape: Optional[Shape] = None,
+        gain_centres: _FloatOrArray,
+        gain_spreads: _FloatOrArray,
+        gain_credits: _FloatOrArray,
+        bound_centres: float,
+        bound_spreads: float,
+        bound_credits: float,
+        boundary_layer: float = 0.05,
+        deadzone: float,
+        supervisor: Literal["spd", "general"] = "spd",
+        delta: float = 0.1,
+        delta_diagonal: Optional[float] = None,
+        delta_singular: Optional[float] = None,
+        projection: Literal["componentwise", "radial"] = "componentwise",
+        symmetric: bool = False,
+        adapt_spreads: bool = True,
+        theta_c: Optional[ArrayLike] = None,
+        theta_a: Optional[ArrayLike] = None,
+        omega: Optional[ArrayLike] = None,
+    ) -> Controller: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def p(self) -> int: ...
+    @property
+    def m(self) -> int: ...
+    @property
+    def frozen(self) -> bool: ...
+    @property
+    def riccati(self) -> _Array: ...
+    def step(self, x: ArrayLike, reference: ArrayLike, dt: float) -> StepResult: ...
+    def evaluate(self, x: ArrayLike, reference: ArrayLike) -> _Array: ...
+    def cascade(self, x: ArrayLike, reference: ArrayLike) -> _Cascade: ...
+    def parameters(self) -> _Parameters: ...
+    def set_parameters(
+        self,
+        theta_c: Optional[ArrayLike] = None,
+        theta_a: Optional[ArrayLike] = None,
+        omega: Optional[ArrayLike] = None,
+    ) -> None: ...
+    def parameter_norms(self) -> _Array: ...
+    def freeze(self, frozen: bool = True) -> None: ...
+    def counters(self) -> _Counters: ...
+    def reset_counters(self) -> None: ...
+    def strengths(self, i: int) -> _Array: ...
+    def implication_locations(self, i: int) -> _Array: ...
+    def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]: ...
+    def __getstate__(self) -> dict[str, Any]: ...
+    def __setstate__(self, state: dict[str, Any]) -> None: ...
+
+def fit_credits(
+    controller: Controller,
+    states: ArrayLike,
+    g0: ArrayLike,
+    method: Literal["minimum_norm", "ridge"] = "minimum_norm",
+    tolerance: float = 1e-10,
+    lam: Optional[float] = None,
+) -> _CreditFit: ...
+
+@final
+class InvertedPendulum:
+    """The inverted pendulum on a cart of section 7.1, equation (57)."""
+
+    def __new__(
+        cls,
+        g: float = 9.8,
+        cart_mass: float = 1.0,
+        pole_mass: float = 0.1,
+        half_length: float = 0.5,
+        disturbance_amplitude: float = 0.5,
+    ) -> InvertedPendulum: ...
+    @property
+    def n_states(self) -> int: ...
+    @property
+    def n_inputs(self) -> int: ...
+    @property
+    def relative_degree(self) -> int: ...
+    @property
+    def g(self) -> float: ...
+    @property
+    def cart_mass(self) -> float: ...
+    @property
+    def pole_mass(self) -> float: ...
+    @property
+    def half_length(self) -> float: ...
+    @property
+    def disturbance_amplitude(self) -> float: ...
+    def derivative(self, t: float, x: ArrayLike, u: ArrayLike) -> _Array: ...
+    def drift(self, x: ArrayLike) -> _Array: ...
+    def gain(self, x: ArrayLike) -> _Array: ...
+    def disturbance(self, t: float, x: ArrayLike) -> _Array: ...
+    def step(self, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> _Array: ...
+    def initial_state(self) -> _Array: ...
+    def reference(self, t: float) -> _Array: ...
+
+@final
+class TwoLinkRobot:
+    """The two-link planar robot of section 7.2, equations (58)-(60)."""
+
+    def __new__(
+        cls,
+        l1: float = 2.0,
+        l2: float = 1.6,
+        r1: Optional[float] = None,
+        r2: Optional[float] = None,
+        j1: float = 5.0,
+        j2: float = 5.0,
+        m1: float = 0.5,
+        m2: float = 6.35,
+        g: float = 9.8,
+        friction: bool = True,
+        disturbance: bool = True,
+        gravity: bool = True,
+    ) -> TwoLinkRobot: ...
+    @staticmethod
+    def nominal() -> TwoLinkRobot: ...
+    @property
+    def n_states(self) -> int: ...
+    @property
+    def n_inputs(self) -> int: ...
+    @property
+    def relative_degree(self) -> int: ...
+    def derivative(self, t: float, x: ArrayLike, u: ArrayLike) -> _Array: ...
+    def drift(self, x: ArrayLike) -> _Array: ...
+    def gain(self, x: ArrayLike) -> _Array: ...
+    def disturbance(self, t: float, x: ArrayLike) -> _Array: ...
+    def step(self, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> _Array: ...
+    def initial_state(self) -> _Array: ...
+    def reference(self, t: float) -> _Array: ...
+    def inertia(self, q: ArrayLike) -> _Array: ...
+    def kinetic_energy(self, x: ArrayLike) -> float: ...
+    def potential_energy(self, x: ArrayLike) -> float: ...
+    def energy(self, x: ArrayLike) -> float: ...

@@ -7,13 +7,23 @@
 //! The modules mirror nfcore's:
 //! - [`membership`] binds `Shape`, `LrSet` and `Membership`;
 //! - [`rule_base`] binds `GridRuleBase`;
+//! - [`fsrca`] binds the standalone `FuzzySystem`;
+//! - [`riccati`] binds `companion`, `input_vector`, `gamma_star` and `solve_riccati`;
+//! - [`controller`] binds the design and the `Controller` with its `StepResult`;
+//! - [`init`] binds `fit_credits`;
+//! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`error`] bridges [`nfcore::Error`] to Python exceptions.
 
 use pyo3::prelude::*;
 
+pub mod controller;
 mod convert;
 pub mod error;
+pub mod fsrca;
+pub mod init;
 pub mod membership;
+pub mod plants;
+pub mod riccati;
 pub mod rule_base;
 
 /// Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead.
@@ -25,5 +35,15 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<membership::LrSet>()?;
     m.add_class::<membership::Membership>()?;
     m.add_class::<rule_base::GridRuleBase>()?;
+    m.add_class::<fsrca::FuzzySystem>()?;
+    m.add_function(wrap_pyfunction!(riccati::companion, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::input_vector, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::gamma_star, m)?)?;
+    m.add_function(wrap_pyfunction!(riccati::solve_riccati, m)?)?;
+    m.add_class::<controller::Controller>()?;
+    m.add_class::<controller::StepResult>()?;
+    m.add_function(wrap_pyfunction!(init::fit_credits, m)?)?;
+    m.add_class::<plants::InvertedPendulum>()?;
+    m.add_class::<plants::TwoLinkRobot>()?;
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 use nfcore::membership;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::convert::map_real;
 use crate::error::from_core;
@@ -165,7 +166,17 @@ impl Shape {
         map_real(level, "level", |a| self.0.spread_regressor(a))
     }
 
-    fn __repr__(&self) -> String {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let cls = py.get_type::<Self>();
+        Ok(match self.0 {
+            membership::Shape::TypeI { b } => (cls.getattr("type_i")?, (b,).into_pyobject(py)?),
+            membership::Shape::TypeII { b } => (cls.getattr("type_ii")?, (b,).into_pyobject(py)?),
+            membership::Shape::TypeIII { b } => (cls.getattr("type_iii")?, (b,).into_pyobject(py)?),
+            membership::Shape::TypeIV { a3, a2, a1 } => (cls.getattr("type_iv")?, (a3, a2, a1).into_pyobject(py)?),
+        })
+    }
+
+    pub(crate) fn __repr__(&self) -> String {
         match self.0 {
             membership::Shape::TypeI { b } => format!("Shape.type_i({b:?})"),
             membership::Shape::TypeII { b } => format!("Shape.type_ii({b:?})"),
@@ -288,6 +299,12 @@ impl LrSet {
     ///     Degrees in ``[0, 1]``: a float for a scalar ``s``, else a float64 array of ``s``'s shape.
     fn degree<'py>(&self, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(s, "s", |s| self.0.degree(s))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let set = &self.0;
+        let args = (set.centre(), set.left(), set.right(), Shape(set.shape())).into_pyobject(py)?;
+        Ok((py.get_type::<Self>().into_any(), args))
     }
 
     fn __repr__(&self) -> String {
@@ -446,6 +463,22 @@ impl Membership {
     ///     Degrees in ``[0, 1]``: a float for a scalar ``s``, else a float64 array of ``s``'s shape.
     fn degree<'py>(&self, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(s, "s", |s| self.0.degree(s))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let cls = py.get_type::<Self>();
+        Ok(match self.0 {
+            membership::Membership::Lr(set) => (cls.getattr("from_lr_set")?, (LrSet(set),).into_pyobject(py)?),
+            membership::Membership::Gaussian { centre, width } => {
+                (cls.getattr("gaussian")?, (centre, width).into_pyobject(py)?)
+            }
+            membership::Membership::SigmoidFalling { centre, slope } => {
+                (cls.getattr("sigmoid_falling")?, (centre, slope).into_pyobject(py)?)
+            }
+            membership::Membership::SigmoidRising { centre, slope } => {
+                (cls.getattr("sigmoid_rising")?, (centre, slope).into_pyobject(py)?)
+            }
+        })
     }
 
     fn __repr__(&self) -> String {

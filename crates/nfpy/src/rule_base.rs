@@ -44,9 +44,9 @@ type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
 /// >>> base = GridRuleBase([0, 1], [[near, far], [near, far]])
 /// >>> base.rules, base.rule_labels(1)
 /// (4, (1, 0))
-#[pyclass(module = "neurofuzzy", frozen)]
+#[pyclass(module = "neurofuzzy", frozen, from_py_object)]
 #[derive(Clone, Debug)]
-pub struct GridRuleBase(Core);
+pub struct GridRuleBase(pub(crate) Core);
 
 #[pymethods]
 impl GridRuleBase {
@@ -230,6 +230,22 @@ impl GridRuleBase {
 
     fn __len__(&self) -> usize {
         self.0.rules()
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let labels: Vec<Vec<Membership>> = (0..self.0.inputs())
+            .map(|k| {
+                self.0
+                    .labels(k)
+                    .unwrap_or(&[])
+                    .iter()
+                    .copied()
+                    .map(Membership)
+                    .collect()
+            })
+            .collect();
+        let args = (self.input_indices(), labels).into_pyobject(py)?;
+        Ok((py.get_type::<Self>().into_any(), args))
     }
 
     fn __repr__(&self) -> String {
