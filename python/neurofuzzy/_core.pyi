@@ -1,7 +1,7 @@
 """Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead."""
 
 from collections.abc import Sequence
-from typing import Any, ClassVar, Literal, Optional, TypedDict, Union, final, overload
+from typing import Any, ClassVar, Literal, Optional, Union, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,32 +29,6 @@ __version__: str
 _Label = Union[Membership, LrSet]
 _Array = NDArray[np.float64]
 _FloatOrArray = Union[float, ArrayLike]
-
-class _Parameters(TypedDict):
-    theta_c: _Array
-    theta_a: _Array
-    omega: _Array
-
-class _Counters(TypedDict):
-    steps: int
-    adaptations: int
-    deadzone: int
-    supervisor_interventions: int
-    projections: int
-
-class _Cascade(TypedDict):
-    d: _Array
-    c: _Array
-    u0: _Array
-    w: Optional[_Array]
-    cascade_u: Optional[_Array]
-    u: _Array
-
-class _CreditFit(TypedDict):
-    omega: _Array
-    rms_residual: float
-    max_residual: float
-    clipped: int
 
 @final
 class Shape:
@@ -255,8 +229,8 @@ class Controller:
     def riccati(self) -> _Array: ...
     def step(self, x: ArrayLike, reference: ArrayLike, dt: float) -> StepResult: ...
     def evaluate(self, x: ArrayLike, reference: ArrayLike) -> _Array: ...
-    def cascade(self, x: ArrayLike, reference: ArrayLike) -> _Cascade: ...
-    def parameters(self) -> _Parameters: ...
+    def cascade(self, x: ArrayLike, reference: ArrayLike) -> dict[str, Optional[_Array]]: ...
+    def parameters(self) -> dict[str, _Array]: ...
     def set_parameters(
         self,
         theta_c: Optional[ArrayLike] = None,
@@ -265,7 +239,7 @@ class Controller:
     ) -> None: ...
     def parameter_norms(self) -> _Array: ...
     def freeze(self, frozen: bool = True) -> None: ...
-    def counters(self) -> _Counters: ...
+    def counters(self) -> dict[str, int]: ...
     def reset_counters(self) -> None: ...
     def strengths(self, i: int) -> _Array: ...
     def implication_locations(self, i: int) -> _Array: ...
@@ -280,7 +254,7 @@ def fit_credits(
     method: Literal["minimum_norm", "ridge"] = "minimum_norm",
     tolerance: float = 1e-10,
     lam: Optional[float] = None,
-) -> _CreditFit: ...
+) -> dict[str, Any]: ...
 
 @final
 class InvertedPendulum:

@@ -53,7 +53,7 @@ enum RuleBases {
 /// >>> import numpy as np
 /// >>> from neurofuzzy import Controller, GridRuleBase, Membership
 /// >>> base = GridRuleBase([0], [[Membership.gaussian(0.0, 1.0)]])
-/// >>> c = Controller(base, [[1.0, 2.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
+/// >>> c = Controller(base, [[10.0, 100.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
 /// ...                bound_centres=10.0, bound_spreads=1.0, bound_credits=2.0, deadzone=0.0)
 /// >>> result = c.step(np.zeros(2), np.zeros((1, 3)), 1e-3)
 /// >>> result.u.tolist(), result.adapted
@@ -189,7 +189,7 @@ fn py_bool(value: bool) -> &'static str {
 /// (1, 2, 4)
 /// >>> result = c.step([0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3)
 /// >>> result.adapted, round(float(result.u[0]), 3)
-/// (True, -1.0)
+/// (True, -0.647)
 #[pyclass(module = "neurofuzzy")]
 pub struct Controller {
     core: CoreController,

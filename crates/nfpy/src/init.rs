@@ -59,7 +59,7 @@ use crate::error::{self, from_core};
 /// >>> import numpy as np
 /// >>> from neurofuzzy import Controller, GridRuleBase, Membership, fit_credits
 /// >>> base = GridRuleBase([0], [[Membership.gaussian(-1.0, 1.0), Membership.gaussian(1.0, 1.0)]])
-/// >>> c = Controller(base, [[1.0, 2.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
+/// >>> c = Controller(base, [[10.0, 100.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
 /// ...                bound_centres=10.0, bound_spreads=1.0, bound_credits=2.0, deadzone=0.0)
 /// >>> fit = fit_credits(c, [[0.0, 0.0]], [[[1.5]]])
 /// >>> bool(fit["max_residual"] < 1e-12)

@@ -1,0 +1,389 @@
+"""The Controller binding: one step against numpy, the Lyapunov identity of DESIGN.md section 4, bad input,
+pickling."""
+
+from __future__ import annotations
+
+import copy
+import pickle
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pytest
+
+import neurofuzzy as nf
+
+
+# Label (centre, left spread, right spread) of each input; TYPE III with b = 2.
+LABELS = [(-1.0, 0.8, 1.1), (0.0, 0.7, 0.6), (1.2, 0.9, 0.9)]
+
+
+def type_iii(s: float, centre: float, left: float, right: float) -> float:
+    """The TYPE III (b = 2) LR degree (12), (14)."""
+    z = (centre - s) / left if s <= centre else (s - centre) / right
+    return 1.0 / (1.0 + z * z)
+
+
+def rule_base(inputs: list[int], shift: float = 0.0) -> nf.GridRuleBase:
+    shape = nf.Shape.type_iii(2.0)
+    labels = [nf.LrSet(c + shift, left, right, shape) for c, left, right in LABELS]
+    return nf.GridRuleBase(inputs, [labels] * len(inputs))
+
+
+def strengths(x: np.ndarray, inputs: list[int], shift: float = 0.0) -> np.ndarray:
+    """Firing strengths by product of degrees, the first input's label varying fastest."""
+    a = np.ones(1)
+    for k in inputs:
+        mu = np.array([type_iii(x[k], c + shift, left, right) for c, left, right in LABELS])
+        a = np.kron(mu, a)
+    return a
+
+
+@dataclass
+class Case:
+    """A controller and what the numpy transcription needs to reproduce it."""
+
+    controller: nf.Controller
+    inputs: list[list[int]]
+    shifts: list[float]
+    alpha: np.ndarray
+    gains: dict[str, np.ndarray]
+    symmetric: bool
+    q: np.ndarray
+    rho: float
+
+    @property
+    def n(self) -> int:
+        return int(self.alpha.shape[0])
+
+    @property
+    def p(self) -> int:
+        return int(self.alpha.shape[1])
+
+
+def make_case(rng: np.random.Generator, n: int, p: int, symmetric: bool, deadzone: float = 0.0) -> Case:
+    """A controller with random parameters well inside the box, so no projection acts."""
+    if n == 1:
+        inputs, shifts = [[0, 1]], [0.0]
+    elif symmetric:
+        inputs, shifts = [[0, p], [0, p]], [0.0, 0.0]
+    else:
+        inputs, shifts = [[0, p], [1, p + 1]], [0.0, 0.3]
+    alpha = np.array([[6.0, 11.0, 6.0][:p] if p == 3 else [2.0, 3.0] for _ in range(n)])
+    alpha[:, 0] += rng.uniform(0.0, 0.5, size=n)  # still Hurwitz: a larger constant term keeps stable poles
+    m = 9
+    gains = {
+        "centres": rng.uniform(0.5, 2.0, size=n),
+        "spreads": rng.uniform(0.5, 2.0, size=n),
+        "credits": rng.uniform(0.5, 2.0, size=(n, n)),
+    }
+    if symmetric:
+        gains["credits"] = (gains["credits"] + gains["credits"].T) / 2
+    omega = 0.1 * rng.normal(size=(n, n, m))
+    if symmetric:
+        omega = (omega + omega.transpose(1, 0, 2)) / 2
+    q = np.diag(rng.uniform(1.0, 10.0, size=p))
+    rho = 2.0
+    controller = nf.Controller(
+        [rule_base(k, s) for k, s in zip(inputs, shifts)],
+        alpha,
+        q=q,
+        rho=rho,
+        gain_centres=gains["centres"],
+        gain_spreads=gains["spreads"],
+        gain_credits=gains["credits"],
+        bound_centres=100.0,
+        bound_spreads=100.0,
+        bound_credits=100.0,
+        deadzone=deadzone,
+        delta=1e-3,
+        symmetric=symmetric,
+        theta_c=rng.normal(size=(n, m)),
+        theta_a=rng.normal(size=(n, m)),
+        omega=omega,
+    )
+    return Case(controller, inputs, shifts, alpha, gains, symmetric, q, rho)
+
+
+def numpy_step(case: Case, params: dict[str, np.ndarray], x: np.ndarray, ref: np.ndarray, dt: float) -> dict[str, Any]:
+    """DESIGN.md sections 3-4 in numpy: u, sigma, V and the updated parameters."""
+    n, p = case.n, case.p
+    riccati = case.controller.riccati
+    xs = x.reshape(n, p)
+    e = xs - ref[:, :p]
+    a = [strengths(x, case.inputs[i], case.shifts[i]) for i in range(n)]
+    s = [np.sqrt(ai * (1.0 - ai)) for ai in a]
+    tc, ta, om = params["theta_c"], params["theta_a"], params["omega"]
+    f_hat = np.array([tc[i] @ a[i] - ta[i] @ s[i] for i in range(n)])
+    g_hat = np.array([[om[i, j] @ a[i] + (i == j) for j in range(n)] for i in range(n)])
+    r = ref[:, p] - np.einsum("ij,ij->i", case.alpha, e)
+    u = np.linalg.solve(g_hat, f_hat + r)
+    pe = np.einsum("ijk,ik->ij", riccati, e)
+    sigma = pe[:, -1]
+    lyapunov = 0.5 * float(np.einsum("ij,ij->", e, pe))
+    tc2, ta2, om2 = tc.copy(), ta.copy(), om.copy()
+    g = case.gains
+    for i in range(n):
+        tc2[i] += dt * g["centres"][i] * (-a[i]) * sigma[i]
+        ta2[i] += dt * g["spreads"][i] * s[i] * sigma[i]
+    raw = np.array([[g["credits"][i, j] * a[i] * u[j] * sigma[i] for j in range(n)] for i in range(n)])
+    if case.symmetric:
+        raw = (raw + raw.transpose(1, 0, 2)) / 2
+    om2 += dt * raw
+    return {"u": u, "sigma": sigma, "lyapunov": lyapunov, "theta_c": tc2, "theta_a": ta2, "omega": om2, "a": a, "s": s, "e": e}
+
+
+def sample(rng: np.random.Generator, n: int, p: int) -> tuple[np.ndarray, np.ndarray]:
+    """A state of shape (n*p,) and a reference of shape (n, p+1)."""
+    return rng.uniform(-1.0, 1.0, size=n * p), rng.uniform(-0.5, 0.5, size=(n, p + 1))
+
+CASES = [(1, 2, False), (1, 3, False), (2, 2, False), (2, 2, True)]
+IDS = ["n1p2", "n1p3", "n2-general", "n2-symmetric"]
+
+
+@pytest.mark.parametrize(("n", "p", "symmetric"), CASES, ids=IDS)
+def test_one_step_equals_numpy(rng: np.random.Generator, n: int, p: int, symmetric: bool) -> None:
+    case = make_case(rng, n, p, symmetric)
+    c = case.controller
+    before = c.parameters()
+    x, ref = sample(rng, n, p)
+    dt = 1e-2
+    expected = numpy_step(case, before, x, ref, dt)
+    result = c.step(x, ref, dt)
+    assert result.adapted and not result.in_deadzone and result.projected == 0 and not result.supervised
+    np.testing.assert_allclose(result.u, expected["u"], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(result.sigma, expected["sigma"], rtol=1e-12, atol=1e-12)
+    assert result.lyapunov == pytest.approx(expected["lyapunov"], rel=1e-12)
+    after = c.parameters()
+    for key in ("theta_c", "theta_a", "omega"):
+        np.testing.assert_allclose(after[key], expected[key], rtol=1e-12, atol=1e-12, err_msg=key)
+    for i in range(n):
+        np.testing.assert_allclose(c.strengths(i), expected["a"][i], rtol=1e-12, atol=1e-15)
+    if symmetric:
+        assert np.array_equal(after["omega"], after["omega"].transpose(1, 0, 2))
+    # The (n, p) layout of x is the same state.
+    again = make_case(np.random.default_rng(1), n, p, symmetric).controller
+    again.set_parameters(**before)
+    assert np.array_equal(again.evaluate(x.reshape(n, p), ref), again.evaluate(x, ref))
+
+
+@pytest.mark.parametrize(("n", "p", "symmetric"), CASES, ids=IDS)
+def test_lyapunov_derivative_of_the_ideal_case(rng: np.random.Generator, n: int, p: int, symmetric: bool) -> None:
+    """On a plant the fuzzy system represents exactly (f = -f^(theta*), G = G^(theta*)), the law (34) gives
+    dV/dt = -e^T Q e / 2 - sigma^2 / (2 rho^2) with V = e^T P e / 2 + theta~^T R theta~ / 2, (40)-(46)."""
+    case = make_case(rng, n, p, symmetric)
+    c = case.controller
+    star = make_case(np.random.default_rng(7), n, p, symmetric).controller.parameters()  # theta*
+    before = c.parameters()
+    x, ref = sample(rng, n, p)
+    dt = 1e-2
+    result = c.step(x, ref, dt)
+    assert result.adapted and result.projected == 0 and not result.supervised
+    after = c.parameters()
+    rate = {k: (after[k] - before[k]) / dt for k in before}  # forward Euler: exactly the rate of (34)
+
+    reference_model = numpy_step(case, star, x, ref, dt)
+    a, s, e = reference_model["a"], reference_model["s"], reference_model["e"]
+    u = result.u
+    riccati = c.riccati
+    v_dot_error = 0.0
+    v_dot_parameters = {+1: 0.0, -1: 0.0}
+    g = case.gains
+    for i in range(n):
+        f = -(star["theta_c"][i] @ a[i] - star["theta_a"][i] @ s[i])
+        y_p = f + sum((star["omega"][i, j] @ a[i] + (i == j)) * u[j] for j in range(n))
+        e_dot = np.append(e[i][1:], y_p - ref[i, p])
+        v_dot_error += float(e[i] @ riccati[i] @ e_dot)
+        tilde = {k: before[k][i] - star[k][i] for k in before}
+        for sign in (+1, -1):
+            v_dot_parameters[sign] += sign * (
+                tilde["theta_c"] @ rate["theta_c"][i] / g["centres"][i]
+                + tilde["theta_a"] @ rate["theta_a"][i] / g["spreads"][i]
+                + sum(tilde["omega"][j] @ rate["omega"][i, j] / g["credits"][i, j] for j in range(n))
+            )
+    sigma = result.sigma
+    expected = sum(-0.5 * e[i] @ case.q @ e[i] - sigma[i] ** 2 / (2 * case.rho**2) for i in range(n))
+    scale = abs(v_dot_error) + abs(v_dot_parameters[+1]) + abs(expected)
+    # Relative to the size of the terms that cancel; (39)'s averaged credit updates keep the identity because
+    # theta~ and R are symmetric in (i, j).
+    assert abs(v_dot_error + v_dot_parameters[+1] - expected) <= 1e-9 * scale
+    # The opposite sign of the law breaks the identity, so this test can fail.
+    assert abs(v_dot_error + v_dot_parameters[-1] - expected) > 1e-3 * scale
+
+
+def snapshot(c: nf.Controller) -> tuple[dict[str, np.ndarray], dict[str, int], bool]:
+    return c.parameters(), c.counters(), c.frozen
+
+
+def assert_unchanged(c: nf.Controller, before: tuple[dict[str, np.ndarray], dict[str, int], bool]) -> None:
+    params, counters, frozen = snapshot(c)
+    for key, value in before[0].items():
+        assert np.array_equal(params[key], value), key
+    assert counters == before[1] and frozen == before[2]
+
+
+BAD_STEPS: list[tuple[str, type[Exception], str, Callable[[np.ndarray, np.ndarray], tuple[Any, Any, Any]]]] = [
+    ("nan-x", nf.NonFiniteError, "x", lambda x, r: (np.where(np.arange(x.size) == 1, np.nan, x), r, 1e-3)),
+    ("inf-x", nf.NonFiniteError, "x", lambda x, r: (np.full_like(x, np.inf), r, 1e-3)),
+    ("short-x", nf.DimensionError, "`x` has shape \\(3,\\), needs shape \\(4,\\) or \\(2, 2\\)", lambda x, r: (x[:3], r, 1e-3)),
+    ("x-transposed", nf.DimensionError, "`x`", lambda x, r: (x.reshape(2, 2)[:, :1], r, 1e-3)),
+    ("reference-shape", nf.DimensionError, "`reference` has shape \\(2, 2\\), needs shape \\(2, 3\\)", lambda x, r: (x, r[:, :2], 1e-3)),
+    ("nan-reference", nf.NonFiniteError, "reference", lambda x, r: (x, r * np.nan, 1e-3)),
+    ("zero-dt", nf.DesignError, "dt", lambda x, r: (x, r, 0.0)),
+    ("negative-dt", nf.DesignError, "dt", lambda x, r: (x, r, -1e-3)),
+    ("nan-dt", nf.NonFiniteError, "dt", lambda x, r: (x, r, float("nan"))),
+    ("string-x", TypeError, "`x`", lambda x, r: ("0.1", r, 1e-3)),
+]
+
+
+@pytest.mark.parametrize(("label", "error", "match", "make"), BAD_STEPS, ids=[b[0] for b in BAD_STEPS])
+def test_bad_step_input_raises_and_changes_nothing(
+    rng: np.random.Generator,
+    label: str,
+    error: type[Exception],
+    match: str,
+    make: Callable[[np.ndarray, np.ndarray], tuple[Any, Any, Any]],
+) -> None:
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    x, ref = sample(rng, 2, 2)
+    c.step(x, ref, 1e-3)
+    before = snapshot(c)
+    with pytest.raises(error, match=match):
+        c.step(*make(x, ref))
+    assert_unchanged(c, before)
+    with pytest.raises(error):
+        if label.endswith("dt"):
+            raise error("dt")  # evaluate has no dt
+        c.evaluate(*make(x, ref)[:2])
+    assert_unchanged(c, before)
+
+
+def test_bad_parameters_raise_and_change_nothing(rng: np.random.Generator) -> None:
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    before = snapshot(c)
+    theta = before[0]
+    asymmetric = theta["omega"].copy()
+    asymmetric[0, 1, 0] += 0.1
+    cases: list[tuple[type[Exception], str, dict[str, Any]]] = [
+        (nf.DimensionError, "`theta_c` has shape \\(2, 8\\), needs shape \\(2, 9\\)", {"theta_c": theta["theta_c"][:, :8]}),
+        (nf.DimensionError, "`omega`", {"omega": theta["omega"][0]}),
+        (nf.NonFiniteError, "theta_a", {"theta_a": theta["theta_a"] * np.inf}),
+        (nf.NonFiniteError, "omega", {"theta_c": theta["theta_c"] + 1.0, "omega": theta["omega"] * np.nan}),
+        (nf.DesignError, "theta_c", {"theta_c": theta["theta_c"] + 1e6}),
+        (nf.DesignError, "symmetric", {"theta_c": theta["theta_c"] + 1.0, "omega": asymmetric}),
+    ]
+    for error, match, kwargs in cases:
+        with pytest.raises(error, match=match):
+            c.set_parameters(**kwargs)
+        assert_unchanged(c, before)
+
+
+def design_kwargs(**changes: Any) -> dict[str, Any]:
+    kwargs: dict[str, Any] = dict(
+        q=10.0,
+        rho=0.5,
+        gain_centres=1.0,
+        gain_spreads=1.0,
+        gain_credits=1.0,
+        bound_centres=10.0,
+        bound_spreads=6.0,
+        bound_credits=2.0,
+        deadzone=0.0,
+    )
+    kwargs.update(changes)
+    return kwargs
+
+
+@pytest.mark.parametrize(
+    ("error", "match", "changes"),
+    [
+        (nf.DesignError, "gain on theta_c", {"gain_centres": -1.0}),
+        (nf.DesignError, "gain on omega", {"gain_credits": np.array([[1.0, -1.0], [-1.0, 1.0]])}),
+        (nf.DimensionError, "`gain_spreads` has shape \\(3,\\), needs shape \\(2,\\)", {"gain_spreads": np.ones(3)}),
+        (nf.InfeasibleDesignError, "rho = 0.01", {"rho": 0.01}),
+        (nf.DesignError, "symmetric credit gains", {"symmetric": True, "gain_credits": [[1.0, 2.0], [3.0, 1.0]]}),
+        (nf.DesignError, "omega_ij = omega_ji", {"symmetric": True, "omega": np.arange(36.0).reshape(2, 2, 9) / 100}),
+        (nf.DesignError, "deadzone", {"deadzone": -0.1}),
+        (nf.NonFiniteError, "bound on theta_c", {"bound_centres": float("nan")}),
+        (nf.DesignError, '`supervisor` = "spd2"', {"supervisor": "spd2"}),
+        (nf.DesignError, "`projection`", {"projection": "box"}),
+        (nf.DesignError, "only with supervisor", {"delta_singular": 0.1}),
+        (nf.DesignError, "delta_singular", {"supervisor": "general", "delta_diagonal": 0.1, "delta_singular": 0.2}),
+        (nf.DimensionError, "`q`", {"q": np.eye(3)}),
+        (nf.DimensionError, "`riccati`", {"riccati": np.eye(2)}),
+        (nf.DesignError, "positive definite", {"riccati": np.array([-np.eye(2)] * 2)}),
+    ],
+)
+def test_bad_designs_raise_their_exception(error: type[Exception], match: str, changes: dict[str, Any]) -> None:
+    with pytest.raises(error, match=match):
+        nf.Controller(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs(**changes))
+
+
+def test_shapes_of_alpha_and_rule_bases_are_checked() -> None:
+    with pytest.raises(nf.DimensionError, match="`alpha` has shape \\(2,\\)"):
+        nf.Controller(rule_base([0, 2]), [100.0, 65.0], **design_kwargs())
+    with pytest.raises(nf.DimensionError, match="`rule_bases` has shape \\(3,\\)"):
+        nf.Controller([rule_base([0, 2])] * 3, [[100.0, 65.0]] * 2, **design_kwargs())
+
+
+def test_defaults_and_accessors(rng: np.random.Generator) -> None:
+    c = nf.Controller(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs())
+    assert (c.n, c.p, c.m) == (2, 2, 9)
+    params = c.parameters()
+    assert np.array_equal(params["theta_c"], np.zeros((2, 9)))
+    assert np.array_equal(params["omega"][0, 0], np.ones(9)) and np.array_equal(params["omega"][0, 1], np.zeros(9))
+    np.testing.assert_allclose(c.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
+    np.testing.assert_allclose(c.parameter_norms(), [[0.0, 0.0, 3.0], [0.0, 0.0, 3.0]])
+    x, ref = sample(rng, 2, 2)
+    cascade = c.cascade(x, ref)
+    assert cascade["w"] is None and cascade["cascade_u"] is None  # C = 0 with the default credits
+    np.testing.assert_allclose(cascade["u"], cascade["u0"], rtol=1e-14)
+    c.set_parameters(omega=params["omega"] + 0.05)
+    cascade = c.cascade(x, ref)
+    assert cascade["cascade_u"] is not None
+    np.testing.assert_allclose(cascade["cascade_u"], cascade["u"], rtol=1e-10)  # (31) = (32)
+    c.freeze()
+    assert c.frozen
+    result = c.step(x, ref, 1e-3)
+    assert not result.adapted and c.counters()["steps"] == 1
+    c.freeze(False)
+    c.reset_counters()
+    assert c.counters() == dict(steps=0, adaptations=0, deadzone=0, supervisor_interventions=0, projections=0)
+    with pytest.raises(IndexError):
+        c.strengths(2)
+    assert "StepResult(u=array(" in repr(result)
+
+
+@pytest.mark.parametrize("clone", ["pickle", "deepcopy"])
+def test_pickling_resumes_bit_exactly(rng: np.random.Generator, clone: str) -> None:
+    c = make_case(rng, 2, 2, symmetric=True, deadzone=0.05).controller
+    states = rng.uniform(-1.0, 1.0, size=(200, 4))
+    refs = rng.uniform(-0.5, 0.5, size=(200, 2, 3))
+    for k in range(100):
+        c.step(states[k], refs[k], 1e-2)
+    c.freeze(False)
+    twin = pickle.loads(pickle.dumps(c)) if clone == "pickle" else copy.deepcopy(c)
+    assert twin.counters() == c.counters() and twin.counters()["steps"] == 100
+    for k in range(100, 200):
+        a, b = c.step(states[k], refs[k], 1e-2), twin.step(states[k], refs[k], 1e-2)
+        assert np.array_equal(a.u, b.u) and np.array_equal(a.sigma, b.sigma) and a.lyapunov == b.lyapunov
+    for key, value in c.parameters().items():
+        assert np.array_equal(twin.parameters()[key], value)
+    assert twin.counters() == c.counters() and c.counters()["adaptations"] > 0
+    c.freeze(True)
+    assert pickle.loads(pickle.dumps(c)).frozen
+
+
+def test_general_supervisor_and_radial_projection_round_trip() -> None:
+    c = nf.Controller(
+        [rule_base([0, 2]), rule_base([1, 3], 0.3)],
+        [[100.0, 65.0]] * 2,
+        **design_kwargs(supervisor="general", delta_diagonal=0.2, delta_singular=0.1, projection="radial"),
+    )
+    twin = pickle.loads(pickle.dumps(c))
+    x, ref = np.array([0.3, 0.1, -0.2, 0.0]), np.zeros((2, 3))
+    assert np.array_equal(twin.step(x, ref, 1e-3).u, c.step(x, ref, 1e-3).u)
+    args, kwargs = c.__getnewargs_ex__()
+    assert kwargs["supervisor"] == "general" and kwargs["projection"] == "radial"
+    assert kwargs["delta_diagonal"] == 0.2 and kwargs["delta_singular"] == 0.1
