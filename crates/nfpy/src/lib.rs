@@ -13,6 +13,9 @@
 //! - [`init`] binds `fit_credits`;
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`error`] bridges [`nfcore::Error`] to Python exceptions.
+// The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
+// blocks are Python and their brackets are Python lists, not Rust code blocks and intra-doc links.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_rust_codeblocks)]
 
 use pyo3::prelude::*;
 
