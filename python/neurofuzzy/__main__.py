@@ -1,13 +1,28 @@
-"""``python -m neurofuzzy``: one fuzzy inference with the inverted pendulum's rule base.
+"""``python -m neurofuzzy``: the reproduction of section 7, and a one-inference demo.
 
-The antecedents are those of DESIGN.md section 5: five TYPE III (b = 2) labels per state, centres
+.. code-block:: text
+
+    python -m neurofuzzy                                   one fuzzy inference (the demo)
+    python -m neurofuzzy inference                         the same
+    python -m neurofuzzy reproduce {pendulum,robot,all} --out DIR [--seed N ...] [--duration S]
+
+``reproduce`` runs the experiments of :mod:`neurofuzzy.paper` (adaptive and with adaptation frozen), writes the
+figures as PNG files and the statistics of every run to ``DIR/summary.json``.
+
+The demo's antecedents are those of DESIGN.md section 5: five TYPE III (b = 2) labels per state, centres
 {-pi/6, -pi/12, 0, pi/12, pi/6} and spread pi/12, on the angle x1 and the angular velocity x2 (25 rules). The
 consequents are illustrative singletons, and the output is the centre-average defuzzification (10).
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, Optional
 
 import numpy as np
 
@@ -24,7 +39,7 @@ def pendulum_rule_base() -> GridRuleBase:
     return GridRuleBase([0, 1], [labels, labels])
 
 
-def main() -> None:
+def inference() -> None:
     """Print the firing strengths of the strongest rules and the defuzzified output at one state."""
     base = pendulum_rule_base()
     state = np.array([-math.pi / 60, 0.1])
@@ -44,5 +59,102 @@ def main() -> None:
     print(f"centre-average output (10): u = {output:+.4f}")
 
 
+def _save(figure: Any, path: Path, written: list[Path]) -> None:
+    fig, _ = figure
+    fig.savefig(path, dpi=110)
+    written.append(path)
+
+
+def reproduce(
+    experiment: str, out: Path, seeds: Sequence[int], duration: float, progress: Optional[bool]
+) -> dict[str, Any]:
+    """Runs ``experiment`` (``pendulum``, ``robot`` or ``all``) for ``seeds``; figures of the first seed in ``out``.
+
+    Returns the summary written to ``out/summary.json``: one entry per run, keyed by the run's name.
+    """
+    from neurofuzzy import paper, plot
+
+    out.mkdir(parents=True, exist_ok=True)
+    summary: dict[str, Any] = {}
+    written: list[Path] = []
+
+    def record(name: str, plant: str, seed: int, deadzone: float, frozen: bool) -> Any:
+        run = paper.run_pendulum if plant == "pendulum" else paper.run_robot
+        result = run(deadzone=deadzone, seed=seed, frozen=frozen, t_end=duration, progress=progress)
+        entry = {"plant": plant, "seed": seed, "deadzone": deadzone, "frozen": frozen, "t_end": result.t_end}
+        entry.update(result.summary())
+        summary[name] = entry
+        tail = ", ".join(f"{v:.4f}" for v in entry["rms_error_last_5s"])
+        print(
+            f"{name:26s} tail RMS {tail} rad, max {max(entry['max_error']):.3f}, peak u {max(entry['peak_u']):.1f}, "
+            f"deadzone {entry['deadzone_fraction']:.2f}, supervisor {entry['supervisor_interventions']}, "
+            f"{entry['wall_time_s']:.2f} s",
+            flush=True,
+        )
+        return result
+
+    if experiment in ("pendulum", "all"):
+        d0 = paper.PENDULUM_DEADZONE
+        for index, seed in enumerate(seeds):
+            adaptive = record(f"pendulum/adaptive/seed{seed}", "pendulum", seed, d0, False)
+            frozen = record(f"pendulum/frozen/seed{seed}", "pendulum", seed, d0, True)
+            if index == 0:
+                runs = {f"adaptive, d0 = {d0:g}": adaptive, "adaptation frozen": frozen}
+                _save(plot.figure_10(adaptive, frozen), out / "fig10_pendulum.png", written)
+                norms = plot.parameter_norms(runs, title="Pendulum: parameter norms")
+                _save(norms, out / "pendulum_norms.png", written)
+                _save(
+                    plot.deadzone_activity(runs, title="Pendulum: deadzone and supervisor"),
+                    out / "pendulum_deadzone.png",
+                    written,
+                )
+
+    if experiment in ("robot", "all"):
+        small, large = paper.ROBOT_DEADZONES
+        for index, seed in enumerate(seeds):
+            runs = {
+                f"d0 = {d0:g}": record(f"robot/d0={d0:g}/seed{seed}", "robot", seed, d0, False) for d0 in (small, large)
+            }
+            runs["adaptation frozen"] = record(f"robot/frozen/seed{seed}", "robot", seed, small, True)
+            if index == 0:
+                fig12 = {label: runs[label] for label in (f"d0 = {small:g}", f"d0 = {large:g}")}
+                _save(plot.figure_12(fig12), out / "fig12_robot.png", written)
+                joint2 = plot.figure_12(fig12, joint=1, title="Two-link robot, joint 2")
+                _save(joint2, out / "robot_joint2.png", written)
+                _save(plot.parameter_norms(runs, title="Robot: parameter norms"), out / "robot_norms.png", written)
+                activity = plot.deadzone_activity(runs, title="Robot: deadzone and supervisor")
+                _save(activity, out / "robot_deadzone.png", written)
+
+    path = out / "summary.json"
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+    for file in [*written, path]:
+        print(f"wrote {file}")
+    return summary
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The command line; returns the exit status."""
+    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, and a one-inference demo."
+    parser = argparse.ArgumentParser(prog="python -m neurofuzzy", description=description)
+    commands = parser.add_subparsers(dest="command")
+    commands.add_parser("inference", help="one fuzzy inference with the pendulum's rule base (the default)")
+    rep = commands.add_parser("reproduce", help="run the experiments of section 7; figures and summary.json")
+    rep.add_argument("experiment", choices=("pendulum", "robot", "all"))
+    rep.add_argument("--out", type=Path, required=True, help="output directory")
+    rep.add_argument("--seed", type=int, nargs="+", default=[0], help="seeds of the initial centres (default 0)")
+    rep.add_argument("--duration", type=float, default=20.0, help="simulated time per run, s (default 20)")
+    rep.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    args = parser.parse_args(argv)
+    if args.command == "reproduce":
+        if args.duration <= 0:
+            parser.error(f"--duration must be positive, got {args.duration}")
+        if any(seed < 0 for seed in args.seed):
+            parser.error("--seed must be >= 0")
+        reproduce(args.experiment, args.out, args.seed, args.duration, False if args.no_progress else None)
+    else:
+        inference()
+    return 0
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
