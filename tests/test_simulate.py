@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import doctest
 import math
+from types import ModuleType
 
 import matplotlib
 
@@ -12,7 +14,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from neurofuzzy import plot
+from neurofuzzy import paper, plants, plot, reference
 from neurofuzzy.paper import pendulum_controller
 from neurofuzzy.plants import InvertedPendulum, Plant, TwoLinkRobot, rk4_step
 from neurofuzzy.reference import Sinusoid, Sinusoids, pendulum_reference, robot_reference
@@ -49,6 +51,12 @@ class Hold:
 
     def step(self, x: NDArray[np.float64], reference: NDArray[np.float64], dt: float) -> Hold:
         return self
+
+
+@pytest.mark.parametrize("module", [plants, reference, paper], ids=lambda m: m.__name__)
+def test_docstring_examples_run(module: ModuleType) -> None:
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
 
 
 def test_the_protocol_admits_user_and_rust_plants() -> None:
@@ -109,15 +117,14 @@ def test_the_result_unpacks_and_has_one_row_per_step() -> None:
 
 
 def test_simulate_drives_the_controller_on_a_user_written_plant() -> None:
-    # The paper's pendulum controller on the pendulum written in Python: the loop integrates it by RK4 in Python.
-    # Over the first second (before adaptation's small rounding differences can switch the deadzone at a different
-    # step) it follows the run on the Rust pendulum to 1e-6 rad; the error falls from 0.16 rad to below 0.1 rad
-    # (the slow error pole at -0.1 of alpha = (10, 100) limits how fast, DESIGN.md section 4).
+    # The paper's pendulum controller on the pendulum written in Python, integrated by RK4 in Python. The Python RK4
+    # does the Rust one's operations in the same order, so the run follows the Rust pendulum's run to 1e-12 rad
+    # (in practice bit for bit) and tracks as it does: tail RMS below 0.08 rad, as in tests/test_paper.py.
     x0 = [-math.pi / 60, 0.0]
-    python = simulate(PythonPendulum(), pendulum_controller(seed=0), pendulum_reference(), 1.0, 1e-3, x0, False)
-    rust = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=1.0, dt=1e-3, progress=False)
-    assert np.allclose(python.y, rust.y, atol=1e-6)
-    assert abs(python.e[-1, 0]) < 0.1 < abs(python.e[0, 0])
+    python = simulate(PythonPendulum(), pendulum_controller(seed=0), pendulum_reference(), 20.0, 1e-3, x0, False)
+    rust = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=20.0, dt=1e-3, progress=False)
+    assert np.allclose(python.y, rust.y, rtol=0, atol=1e-12)
+    assert python.summary()["rms_error_last_5s"][0] < 0.08 < abs(python.e[0, 0])
     assert np.isfinite(python.parameter_norms).all() and np.isfinite(python.lyapunov).all()
 
 

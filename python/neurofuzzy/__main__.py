@@ -81,7 +81,8 @@ def reproduce(
     def record(name: str, plant: str, seed: int, deadzone: float, frozen: bool) -> Any:
         run = paper.run_pendulum if plant == "pendulum" else paper.run_robot
         result = run(deadzone=deadzone, seed=seed, frozen=frozen, t_end=duration, progress=progress)
-        entry = {"plant": plant, "seed": seed, "deadzone": deadzone, "frozen": frozen, "t_end": result.t_end}
+        entry: dict[str, Any] = {"plant": plant, "seed": seed, "deadzone": deadzone, "frozen": frozen}
+        entry["t_end"] = result.t_end
         entry.update(result.summary())
         summary[name] = entry
         tail = ", ".join(f"{v:.4f}" for v in entry["rms_error_last_5s"])

@@ -13,14 +13,18 @@ do, and are re-exported here: :class:`InvertedPendulum` (57) and :class:`TwoLink
 
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from collections.abc import Callable
+from typing import Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from neurofuzzy._core import InvertedPendulum, TwoLinkRobot
 
-__all__ = ["Plant", "InvertedPendulum", "TwoLinkRobot", "rk4_step", "stepper"]
+__all__ = ["Plant", "InvertedPendulum", "TwoLinkRobot", "rk4_step", "stepper", "Stepper"]
+
+#: ``(t, x, u, dt) -> x(t + dt)``: one integration step with ``u`` held.
+Stepper = Callable[[float, NDArray[np.float64], NDArray[np.float64], float], Any]
 
 
 @runtime_checkable
@@ -94,10 +98,11 @@ def rk4_step(plant: Plant, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> N
     >>> rk4_step(Integrator(), 0.0, [0.0, 0.0], [2.0], 0.5).tolist()   # y = t^2, y' = 2t: exact for RK4
     [0.25, 1.0]
     """
-    return stepper(plant)(t, np.asarray(x, dtype=np.float64), np.asarray(u, dtype=np.float64), dt)
+    state = stepper(plant)(t, np.asarray(x, dtype=np.float64), np.asarray(u, dtype=np.float64), dt)
+    return np.asarray(state, dtype=np.float64)
 
 
-def stepper(plant: Plant) -> Any:
+def stepper(plant: Plant) -> Stepper:
     """The function ``(t, x, u, dt) -> x(t + dt)`` that :func:`rk4_step` uses for ``plant``, looked up once.
 
     Parameters
@@ -107,7 +112,7 @@ def stepper(plant: Plant) -> Any:
     """
     own = getattr(plant, "step", None)
     if callable(own):
-        return own
+        return cast(Stepper, own)
 
     def step(t: float, x: NDArray[np.float64], u: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
         return _rk4(plant, t, x, u, dt)

@@ -91,7 +91,7 @@ class Sinusoids:
     --------
     >>> ref = Sinusoids([[Sinusoid(1.0, 0.0, 2.0)]], order=2)   # sin 2t
     >>> ref(0.0).tolist()
-    [[0.0, 2.0, -0.0]]
+    [[0.0, 2.0, 0.0]]
     """
 
     def __init__(self, terms: Sequence[Sequence[Sinusoid]], order: int = 2) -> None:
