@@ -100,7 +100,7 @@ def reproduce(
             adaptive = record(f"pendulum/adaptive/seed{seed}", "pendulum", seed, d0, False)
             frozen = record(f"pendulum/frozen/seed{seed}", "pendulum", seed, d0, True)
             if index == 0:
-                runs = {f"adaptive, d0 = {d0:g}": adaptive, "adaptation frozen": frozen}
+                runs = {f"adaptive, $d_0$ = {d0:g}": adaptive, "adaptation frozen": frozen}
                 _save(plot.figure_10(adaptive, frozen), out / "fig10_pendulum.png", written)
                 norms = plot.parameter_norms(runs, title="Pendulum: parameter norms")
                 _save(norms, out / "pendulum_norms.png", written)
@@ -114,11 +114,11 @@ def reproduce(
         small, large = paper.ROBOT_DEADZONES
         for index, seed in enumerate(seeds):
             runs = {
-                f"d0 = {d0:g}": record(f"robot/d0={d0:g}/seed{seed}", "robot", seed, d0, False) for d0 in (small, large)
+                f"$d_0$ = {d0:g}": record(f"robot/d0={d0:g}/seed{seed}", "robot", seed, d0, False) for d0 in (small, large)
             }
             runs["adaptation frozen"] = record(f"robot/frozen/seed{seed}", "robot", seed, small, True)
             if index == 0:
-                fig12 = {label: runs[label] for label in (f"d0 = {small:g}", f"d0 = {large:g}")}
+                fig12 = {label: runs[label] for label in (f"$d_0$ = {small:g}", f"$d_0$ = {large:g}")}
                 _save(plot.figure_12(fig12), out / "fig12_robot.png", written)
                 joint2 = plot.figure_12(fig12, joint=1, title="Two-link robot, joint 2")
                 _save(joint2, out / "robot_joint2.png", written)
