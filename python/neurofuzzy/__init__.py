@@ -10,6 +10,9 @@ The numerical work happens in a Rust core (``nfcore``); this package exposes it 
 - The adaptive controller: :class:`Controller` (its steps return :class:`StepResult`) and the least-squares
   initial credits :func:`fit_credits`.
 - The paper's plants: :class:`InvertedPendulum` (57) and :class:`TwoLinkRobot` (58)-(60).
+- Closed loops: :func:`simulate` (a :class:`SimulationResult`), the :class:`Plant` protocol and :func:`rk4_step`
+  for plants written in Python, :class:`Reference` trajectories (:class:`Sinusoid`, :class:`Sinusoids`).
+- The paper's two experiments: :mod:`neurofuzzy.paper`; figures: :mod:`neurofuzzy.plot` (imports matplotlib).
 - Exceptions: :mod:`neurofuzzy.errors`, all subclasses of ``ValueError``.
 """
 
@@ -32,6 +35,9 @@ from neurofuzzy._core import (
     input_vector,
     solve_riccati,
 )
+from neurofuzzy.plants import Plant, rk4_step
+from neurofuzzy.reference import Reference, Sinusoid, Sinusoids
+from neurofuzzy.simulate import SimulationResult, simulate
 from neurofuzzy.errors import (
     ConvergenceError,
     DesignError,
@@ -67,4 +73,11 @@ __all__ = [
     "SingularError",
     "ConvergenceError",
     "NoRuleFiredError",
+    "Plant",
+    "rk4_step",
+    "Reference",
+    "Sinusoid",
+    "Sinusoids",
+    "simulate",
+    "SimulationResult",
 ]
