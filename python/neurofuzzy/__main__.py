@@ -5,9 +5,12 @@
     python -m neurofuzzy                                   one fuzzy inference (the demo)
     python -m neurofuzzy inference                         the same
     python -m neurofuzzy reproduce {pendulum,robot,all} --out DIR [--seed N ...] [--duration S]
+    python -m neurofuzzy bench [--quick] [--out FILE.json]
 
 ``reproduce`` runs the experiments of :mod:`neurofuzzy.paper` (adaptive and with adaptation frozen), writes the
-figures as PNG files and the statistics of every run to ``DIR/summary.json``.
+figures as PNG files and the statistics of every run to ``DIR/summary.json``. ``bench`` times the controller and
+fuzzy inference from Python against numpy and other fuzzy-logic libraries (:mod:`neurofuzzy.bench`,
+docs/benchmarks-python.md).
 
 The demo's antecedents are those of DESIGN.md section 5: five TYPE III (b = 2) labels per state, centres
 {-pi/6, -pi/12, 0, pi/12, pi/6} and spread pi/12, on the angle x1 and the angular velocity x2 (25 rules). The
@@ -135,7 +138,7 @@ def reproduce(
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """The command line; returns the exit status."""
-    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, and a one-inference demo."
+    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, a benchmark, and a one-inference demo."
     parser = argparse.ArgumentParser(prog="python -m neurofuzzy", description=description)
     commands = parser.add_subparsers(dest="command")
     commands.add_parser("inference", help="one fuzzy inference with the pendulum's rule base (the default)")
@@ -145,6 +148,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     rep.add_argument("--seed", type=int, nargs="+", default=[0], help="seeds of the initial centres (default 0)")
     rep.add_argument("--duration", type=float, default=20.0, help="simulated time per run, s (default 20)")
     rep.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    bench = commands.add_parser("bench", help="time the controller and fuzzy inference against numpy and others")
+    bench.add_argument("--quick", action="store_true", help="a few short batches: checks that it runs, no numbers")
+    bench.add_argument("--out", type=Path, help="write the report as JSON to this file")
     args = parser.parse_args(argv)
     if args.command == "reproduce":
         if args.duration <= 0:
@@ -152,6 +158,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if any(seed < 0 for seed in args.seed):
             parser.error("--seed must be >= 0")
         reproduce(args.experiment, args.out, args.seed, args.duration, False if args.no_progress else None)
+    elif args.command == "bench":
+        from neurofuzzy.bench import main as bench_main
+
+        return bench_main(quick=args.quick, out=args.out)
     else:
         inference()
     return 0
