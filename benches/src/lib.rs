@@ -175,6 +175,27 @@ where
     M: Dim,
     DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
 {
+    to_dyn_with(controller, controller.design().settings())
+}
+
+/// As [`to_dyn`] with other scalar settings (projection, symmetric variant, …), for variants of the paper's
+/// setting.
+///
+/// # Errors
+/// The design's validation errors.
+pub fn to_dyn_with<T, N, P, K, L, M>(
+    controller: &Controller<T, N, P, K, L, M>,
+    settings: nfcore::Settings<T>,
+) -> Result<DynController<T>>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
     let d = controller.design();
     let (n, p, m) = (d.subsystems(), d.order(), d.rules());
     let mut bases = Vec::with_capacity(n);
@@ -201,7 +222,7 @@ where
             spreads: DVector::from_column_slice(g.spreads.as_slice()),
             credits: DMatrix::from_column_slice(n, n, g.credits.as_slice()),
         },
-        d.settings(),
+        settings,
     )?;
     let theta = controller.parameters();
     let parameters = Parameters::<T, Dyn, Dyn>::from_slices(
