@@ -99,19 +99,39 @@ impl<T: Real> Deadzone<T> {
 
 /// One forward-Euler step of a component `θ` with rate `rate`, with the component-wise projection onto
 /// `|θ| ≤ bound + ε*`. Returns whether the projection changed the step.
-#[inline]
+///
+/// Written with selects rather than early exits so that [`step_all_componentwise`] vectorises.
+#[inline(always)]
 pub(crate) fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, layer: T, dt: T) -> bool {
-    let excess = theta.abs() - bound;
-    let mut projected = false;
-    let mut rate = rate;
-    if excess > T::zero() && *theta * rate > T::zero() {
-        rate *= T::one() - (excess / layer).min(T::one());
-        projected = true;
-    }
-    let next = *theta + dt * rate;
+    let value = *theta;
+    let excess = value.abs() - bound;
+    // `&`, not `&&`: both tests are cheap, and a branch would stop the loops from vectorising.
+    let outward = (excess > T::zero()) & (value * rate > T::zero());
+    // min(excess/ε*, 1) as a select: the same value, but `min` does not vectorise on baseline x86-64.
+    let depth = excess / layer;
+    let depth = if depth < T::one() { depth } else { T::one() };
+    let rate = if outward { rate * (T::one() - depth) } else { rate };
+    let next = value + dt * rate;
     let limit = bound + layer;
-    *theta = next.clamp(-limit, limit);
-    projected || next.abs() > limit
+    // `clamp` as two selects (the same result, NaN included).
+    let low = if next < -limit { -limit } else { next };
+    *theta = if low > limit { limit } else { low };
+    outward | (next.abs() > limit)
+}
+
+/// [`step_componentwise`] for every component of `values` with the matching rate of `rates`; returns how many
+/// the projection changed. One loop of selects, which vectorises.
+#[inline(always)]
+pub(crate) fn step_all_componentwise<T: Real>(
+    values: &mut [T],
+    rates: impl Iterator<Item = T>,
+    bound: T,
+    layer: T,
+    dt: T,
+) -> usize {
+    values.iter_mut().zip(rates).fold(0, |projected, (value, rate)| {
+        projected + usize::from(step_componentwise(value, rate, bound, layer, dt))
+    })
 }
 
 /// The distance from `θ` to the box `|θ_k| ≤ bound_k`, squared, accumulated component by component.

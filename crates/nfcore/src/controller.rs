@@ -13,11 +13,11 @@
 
 use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
 
-use crate::adaptation::{Projection, box_excess_squared, radial_factor, step_componentwise};
+use crate::adaptation::{Projection, box_excess_squared, radial_factor, step_all_componentwise};
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
-use crate::linalg::solve_in_place;
+use crate::linalg::{dot, solve_in_place};
 use crate::parameters::Parameters;
 use crate::real::Real;
 use crate::supervisor::Intervention;
@@ -99,6 +99,8 @@ where
     /// The spread regressors s_i, laid out like `strengths`.
     spread_regressors: OMatrix<T, M, N>,
     error: OMatrix<T, P, N>,
+    /// `P_i e_i` of one subsystem.
+    pe: OVector<T, P>,
     g_hat: OMatrix<T, N, N>,
     scratch: OMatrix<T, N, N>,
     vectors: OMatrix<T, N, N>,
@@ -134,6 +136,7 @@ where
             strengths: OMatrix::zeros_generic(m, n),
             spread_regressors: OMatrix::zeros_generic(m, n),
             error: OMatrix::zeros_generic(p, n),
+            pe: OVector::zeros_generic(p, nalgebra::U1),
             g_hat: OMatrix::zeros_generic(n, n),
             scratch: OMatrix::zeros_generic(n, n),
             vectors: OMatrix::zeros_generic(n, n),
@@ -297,9 +300,10 @@ where
             .zip(self.error.column_iter())
             .zip(d.riccati.iter())
         {
-            let pe = pm * e;
-            *sigma = pe.as_slice().last().copied().unwrap_or_else(T::zero);
-            lyapunov += e.dot(&pe) * T::lit(0.5);
+            // P_i e_i into a buffer: `pm * e` would allocate for runtime sizes.
+            pm.mul_to(&e, &mut self.pe);
+            *sigma = self.pe.as_slice().last().copied().unwrap_or_else(T::zero);
+            lyapunov += e.dot(&self.pe) * T::lit(0.5);
         }
         let in_deadzone = d.deadzone.holds(self.sigma.iter());
         let adapted = !in_deadzone && !self.frozen;
@@ -375,25 +379,33 @@ where
                 if self.spreads_active
                     && let Some(s) = self.spread_regressors.as_mut_slice().get_mut(range)
                 {
-                    for (s, &a) in s.iter_mut().zip(a.iter()) {
-                        *s = d.shape.spread_regressor(a);
-                    }
+                    d.shape.spread_regressors(a, s);
                 }
             }
         }
 
-        // rhs = f̂ + r, and Ĝ row by row.
+        // rhs = f̂ + r, and Ĝ row by row. In the symmetric variant ω_ji = ω_ij bit for bit and the rule base is
+        // shared, so Ĝ_ji = Ĝ_ij is copied rather than computed again.
+        let strengths = self.strengths.as_slice();
+        let spreads = self.spread_regressors.as_slice();
         for i in 0..n {
             let column = if d.shared { 0 } else { i };
-            let a = self.strengths.column(column);
-            let mut f_hat = theta.theta_c.column(i).dot(&a);
+            let a = layer_column(strengths, m, column);
+            let mut f_hat = dot::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a);
             if self.spreads_active {
-                f_hat -= theta.theta_a.column(i).dot(&self.spread_regressors.column(column));
+                f_hat -= dot::<T, M>(
+                    layer_column(theta.theta_a.as_slice(), m, i),
+                    layer_column(spreads, m, column),
+                );
             }
             let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
             self.rhs[i] = f_hat + r;
             for j in 0..n {
-                let g = theta.omega.column(i * n + j).dot(&a);
+                if d.symmetric && j < i {
+                    self.g_hat[(i, j)] = self.g_hat[(j, i)];
+                    continue;
+                }
+                let g = dot::<T, M>(layer_column(theta.omega.as_slice(), m, i * n + j), a);
                 self.g_hat[(i, j)] = if i == j { g + T::one() } else { g };
             }
         }
@@ -453,56 +465,100 @@ where
             }
         }
 
-        for i in 0..n {
-            let a = strengths.column(column(i));
-            let sigma = self.sigma[i];
-            let factor = self.radial[i];
-            for (k, &aj) in a.iter().enumerate() {
-                let rate = -gains.centres[i] * aj * sigma;
-                let value = &mut theta.theta_c[(k, i)];
-                if radial {
+        // θc and θa, column by column over slices (no per-entry index checks, so the loops vectorise).
+        let m = d.rules();
+        let width = m.max(1);
+        let layer = b.boundary_layer;
+        let strengths = self.strengths.as_slice();
+        let spreads = self.spread_regressors.as_slice();
+        let per_subsystem = self
+            .sigma
+            .iter()
+            .zip(self.radial.iter())
+            .zip(gains.centres.iter().zip(gains.spreads.iter()));
+        for (i, ((values, spread_values), ((&sigma, &factor), (&gain_c, &gain_a)))) in theta
+            .theta_c
+            .as_mut_slice()
+            .chunks_exact_mut(width)
+            .zip(theta.theta_a.as_mut_slice().chunks_exact_mut(width))
+            .zip(per_subsystem)
+            .enumerate()
+        {
+            let a = layer_column(strengths, m, column(i));
+            let gain_c = -gain_c;
+            if radial {
+                for (value, &aj) in values.iter_mut().zip(a) {
+                    let rate = gain_c * aj * sigma;
                     *value += dt * (rate - factor * *value);
-                } else {
-                    projected += usize::from(step_componentwise(value, rate, b.centres, b.boundary_layer, dt));
                 }
-                if d.adapt_spreads {
-                    let rate = gains.spreads[i] * self.spread_regressors[(k, column(i))] * sigma;
-                    let value = &mut theta.theta_a[(k, i)];
-                    if radial {
+            } else {
+                let rates = a.iter().map(|&aj| gain_c * aj * sigma);
+                projected += step_all_componentwise(values, rates, b.centres, layer, dt);
+            }
+            if d.adapt_spreads {
+                let s = layer_column(spreads, m, column(i));
+                if radial {
+                    for (value, &sj) in spread_values.iter_mut().zip(s) {
+                        let rate = gain_a * sj * sigma;
                         *value += dt * (rate - factor * *value);
-                    } else {
-                        projected += usize::from(step_componentwise(value, rate, b.spreads, b.boundary_layer, dt));
                     }
+                } else {
+                    let rates = s.iter().map(|&sj| gain_a * sj * sigma);
+                    projected += step_all_componentwise(spread_values, rates, b.spreads, layer, dt);
                 }
             }
         }
 
-        // Credits. In the symmetric variant (39) the pair (i, j), (j, i) takes the mean of both rates, computed
-        // once and written to both, so ω_ij = ω_ji holds bit for bit.
+        // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i. In the symmetric variant (39) the pair (i, j),
+        // (j, i) takes the mean of both rates, computed once and written to both, so ω_ij = ω_ji bit for bit.
+        let at = |v: &OVector<T, N>, i: usize| v.get(i).copied().unwrap_or_else(T::zero);
+        let gain = |i: usize, j: usize| gains.credits.get((i, j)).copied().unwrap_or_else(T::zero);
         for i in 0..n {
             let first = if d.symmetric { i } else { 0 };
             for j in first..n {
-                for k in 0..d.rules() {
-                    let raw = |r: usize, c: usize| {
-                        let a = strengths[(k, column(r))];
-                        let value = theta.omega[(k, r * n + c)];
-                        let rate = gains.credits[(r, c)] * a * self.u[c] * self.sigma[r];
-                        if radial { rate - self.radial[r] * value } else { rate }
+                let a_i = layer_column(strengths, m, column(i));
+                let (g_ij, u_j, s_i, f_i) = (gain(i, j), at(&self.u, j), at(&self.sigma, i), at(&self.radial, i));
+                let (own, mirrored) = (i * n + j, j * n + i);
+                if !d.symmetric || i == j {
+                    let Some(values) = theta.omega.as_mut_slice().get_mut(own * m..(own + 1) * m) else {
+                        continue;
                     };
-                    let rate = if d.symmetric && i != j {
-                        (raw(i, j) + raw(j, i)) * T::lit(0.5)
-                    } else {
-                        raw(i, j)
-                    };
-                    let value = &mut theta.omega[(k, i * n + j)];
                     if radial {
-                        *value += dt * rate;
+                        for (value, &a) in values.iter_mut().zip(a_i) {
+                            let rate = g_ij * a * u_j * s_i - f_i * *value;
+                            *value += dt * rate;
+                        }
                     } else {
-                        projected += usize::from(step_componentwise(value, rate, b.credits, b.boundary_layer, dt));
+                        let rates = a_i.iter().map(|&a| g_ij * a * u_j * s_i);
+                        projected += step_all_componentwise(values, rates, b.credits, layer, dt);
                     }
-                    if d.symmetric && i != j {
-                        theta.omega[(k, j * n + i)] = theta.omega[(k, i * n + j)];
+                    continue;
+                }
+                // i < j: ω_ij lies before ω_ji.
+                let Some((head, tail)) = theta.omega.as_mut_slice().split_at_mut_checked(mirrored * m) else {
+                    continue;
+                };
+                let (Some(values), Some(mirror)) = (head.get_mut(own * m..(own + 1) * m), tail.get_mut(..m)) else {
+                    continue;
+                };
+                let a_j = layer_column(strengths, m, column(j));
+                let (g_ji, u_i, s_j, f_j) = (gain(j, i), at(&self.u, i), at(&self.sigma, j), at(&self.radial, j));
+                let half = T::lit(0.5);
+                if radial {
+                    for (((value, &other), &a), &aj) in values.iter_mut().zip(mirror.iter()).zip(a_i).zip(a_j) {
+                        let rate =
+                            ((g_ij * a * u_j * s_i - f_i * *value) + (g_ji * aj * u_i * s_j - f_j * other)) * half;
+                        *value += dt * rate;
                     }
+                } else {
+                    let rates = a_i
+                        .iter()
+                        .zip(a_j)
+                        .map(|(&a, &aj)| (g_ij * a * u_j * s_i + g_ji * aj * u_i * s_j) * half);
+                    projected += step_all_componentwise(values, rates, b.credits, layer, dt);
+                }
+                for (other, &value) in mirror.iter_mut().zip(values.iter()) {
+                    *other = value;
                 }
             }
         }
@@ -584,6 +640,12 @@ where
             if i == j { g + T::one() } else { g }
         })
     }
+}
+
+/// Column `c` of a layer-2 buffer laid out `m × n` (empty if out of range).
+#[inline(always)]
+fn layer_column<T>(buffer: &[T], m: usize, c: usize) -> &[T] {
+    buffer.get(c * m..(c + 1) * m).unwrap_or(&[])
 }
 
 /// The four-layer network's last layer seen as the cascade (26), (28)-(29), for inspection and tests.

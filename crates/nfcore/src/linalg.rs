@@ -79,6 +79,41 @@ where
         .fold(T::max_value().unwrap_or(T::one()), |m, v| m.min(v))
 }
 
+/// The dot product `x · y` of two `M`-vectors given as slices, summed in exactly the order of nalgebra's
+/// `Matrix::dot` for an `M × 1` column (so results agree bit for bit), but over slices, which vectorises:
+/// eight running sums over the 8-blocks, combined as (0+4), (1+5), (2+6), (3+7), then the remainder in turn;
+/// nalgebra's own special cases for `M` fixed at 2, 3 and 4.
+#[inline]
+pub(crate) fn dot<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
+    match (M::try_to_usize(), x, y) {
+        (Some(2), [x0, x1], [y0, y1]) => return *x0 * *y0 + *x1 * *y1,
+        (Some(3), [x0, x1, x2], [y0, y1, y2]) => return *x0 * *y0 + *x1 * *y1 + *x2 * *y2,
+        (Some(4), [x0, x1, x2, x3], [y0, y1, y2, y3]) => {
+            let (a, b, c, d) = (*x0 * *y0, *x1 * *y1, *x2 * *y2, *x3 * *y3);
+            return (a + c) + (b + d);
+        }
+        _ => {}
+    }
+    let (x_blocks, x_rest) = x.as_chunks::<8>();
+    let (y_blocks, y_rest) = y.as_chunks::<8>();
+    let mut acc = [T::zero(); 8];
+    for (xs, ys) in x_blocks.iter().zip(y_blocks) {
+        for ((acc, &xv), &yv) in acc.iter_mut().zip(xs).zip(ys) {
+            *acc += xv * yv;
+        }
+    }
+    let [a0, a1, a2, a3, a4, a5, a6, a7] = acc;
+    let mut res = T::zero();
+    res += a0 + a4;
+    res += a1 + a5;
+    res += a2 + a6;
+    res += a3 + a7;
+    for (&xv, &yv) in x_rest.iter().zip(y_rest) {
+        res += xv * yv;
+    }
+    res
+}
+
 /// Solves `a x = rhs` in place by Gaussian elimination with partial pivoting: `rhs` becomes `x`, `a` is destroyed.
 ///
 /// Returns `false` if a pivot is zero or not finite (singular `a`), leaving `rhs` partly reduced.

@@ -147,6 +147,30 @@ impl<T: Real> Shape<T> {
     }
 }
 
+impl<T: Real> Shape<T> {
+    /// [`Self::spread_regressor`] of every level into `out`, with the shape's case chosen once, so that the
+    /// paper's TYPE III, b = 2 runs as one vectorised loop of square roots.
+    #[inline]
+    pub(crate) fn spread_regressors(&self, levels: &[T], out: &mut [T]) {
+        match *self {
+            Shape::TypeIII { b } if b == T::lit(2.0) => {
+                for (out, &level) in out.iter_mut().zip(levels) {
+                    // The clamp to [0, 1] and the A = 0 case as selects, the same values as the scalar form.
+                    let low = if level < T::zero() { T::zero() } else { level };
+                    let a = if low > T::one() { T::one() } else { low };
+                    let root = (a * (T::one() - a)).sqrt();
+                    *out = if a == T::zero() { T::zero() } else { root };
+                }
+            }
+            _ => {
+                for (out, &level) in out.iter_mut().zip(levels) {
+                    *out = self.spread_regressor(level);
+                }
+            }
+        }
+    }
+}
+
 /// `x^b` for `x ≥ 0`, with the common curvatures done without `powf`.
 #[inline(always)]
 fn pow<T: Real>(x: T, b: T) -> T {
