@@ -120,32 +120,17 @@ pub(crate) fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, laye
 }
 
 /// [`step_componentwise`] for every component of `values` with the matching rate of `rates`; returns how many
-/// the projection changed.
-///
-/// A first pass asks whether any component lies outside the box and moves outwards; when none does (the common
-/// case) the step needs no projection and skips its division, with the same values. Every pass vectorises.
+/// the projection changed. One loop of selects, which vectorises.
 #[inline(always)]
 pub(crate) fn step_all_componentwise<T: Real>(
     values: &mut [T],
-    rates: impl Iterator<Item = T> + Clone,
+    rates: impl Iterator<Item = T>,
     bound: T,
     layer: T,
     dt: T,
 ) -> usize {
-    let outward = values.iter().zip(rates.clone()).fold(false, |any, (&value, rate)| {
-        any | ((value.abs() - bound > T::zero()) & (value * rate > T::zero()))
-    });
-    if outward {
-        return values.iter_mut().zip(rates).fold(0, |projected, (value, rate)| {
-            projected + usize::from(step_componentwise(value, rate, bound, layer, dt))
-        });
-    }
-    let limit = bound + layer;
     values.iter_mut().zip(rates).fold(0, |projected, (value, rate)| {
-        let next = *value + dt * rate;
-        let low = if next < -limit { -limit } else { next };
-        *value = if low > limit { limit } else { low };
-        projected + usize::from(next.abs() > limit)
+        projected + usize::from(step_componentwise(value, rate, bound, layer, dt))
     })
 }
 
