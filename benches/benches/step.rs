@@ -8,16 +8,16 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DefaultAllocator, Dim, DimMul, Dyn, OMatrix};
+use nalgebra::{DefaultAllocator, Dim, DimMul, Dyn};
 use nfbench::{Instant, pendulum_instants, robot_instants, split, to_dyn};
 use nfcore::dims::ControllerAllocator;
-use nfcore::{Controller, Real, Reference};
+use nfcore::{Controller, Real};
 use nfpaper::{pendulum, robot};
 
 /// Every 20th instant of the 20 s runs: 1000 states per experiment.
 const STRIDE: usize = 20;
 
-type Points<T, P, N> = Vec<(OMatrix<T, P, N>, Reference<T, P, N>)>;
+type Points<T, P, N> = Vec<nfbench::Point<T, P, N>>;
 
 /// Steps `controller` through `points` in turn, one step per iteration.
 fn bench_steps<T, N, P, K, L, M>(

@@ -15,18 +15,17 @@ fn main() -> Result<(), nfcore::Error> {
     let which = args.get(1).map_or("robot", String::as_str);
     let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1000);
     let inside = args.get(3).is_some_and(|s| s == "deadzone");
-    let sum;
-    if which == "pendulum" {
+    let sum = if which == "pendulum" {
         let mut ctrl = pendulum::controller::<f64>(0)?;
         let (adapting, deadzone) = split(&ctrl, &pendulum_instants(0, 20)?)?;
         let points = if inside { deadzone } else { adapting };
-        sum = drive(&mut ctrl, &points, steps)?;
+        drive(&mut ctrl, &points, steps)?
     } else {
         let mut ctrl = robot::controller::<f64>(robot::DEADZONES[0], 0)?;
         let (adapting, deadzone) = split(&ctrl, &robot_instants(robot::DEADZONES[0], 0, 20)?)?;
         let points = if inside { deadzone } else { adapting };
-        sum = drive(&mut ctrl, &points, steps)?;
-    }
+        drive(&mut ctrl, &points, steps)?
+    };
     println!("{which}: {steps} steps, sum of u {sum}");
     Ok(())
 }
@@ -35,7 +34,7 @@ fn main() -> Result<(), nfcore::Error> {
 #[inline(never)]
 fn drive<T, N, P, K, L, M>(
     ctrl: &mut nfcore::Controller<T, N, P, K, L, M>,
-    points: &[(nalgebra::OMatrix<T, P, N>, nfcore::Reference<T, P, N>)],
+    points: &[nfbench::Point<T, P, N>],
     steps: usize,
 ) -> Result<T, nfcore::Error>
 where

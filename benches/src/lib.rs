@@ -14,6 +14,9 @@ use nfplants::{InvertedPendulum, Reference as Trajectory, TwoLinkRobot};
 /// A controller with every size chosen at run time.
 pub type DynController<T> = Controller<T, Dyn, Dyn, Dyn, Dyn, Dyn>;
 
+/// A measured state `x` with its reference, ready for [`Controller::step`].
+pub type Point<T, P, N> = (OMatrix<T, P, N>, Reference<T, P, N>);
+
 /// One recorded control instant in `f64`, column-major: the measured state `x` (`p × n`), the reference
 /// trajectory (`p × n`) and the feedforward (`n`).
 #[derive(Clone, Debug, PartialEq)]
@@ -129,7 +132,6 @@ pub fn robot_instants(deadzone: f64, seed: u64, stride: usize) -> Result<Vec<Ins
 ///
 /// The deadzone test `Σ σ_i² ≤ d_0²` depends only on the error `x − x_d`, not on the parameters, so the split
 /// made once with a copy of `controller` holds for every later parameter value.
-#[allow(clippy::type_complexity)]
 pub fn split<T, N, P, K, L, M>(
     controller: &Controller<T, N, P, K, L, M>,
     instants: &[Instant],
@@ -261,6 +263,12 @@ mod tests {
         let controller = robot::controller::<f64>(robot::DEADZONES[0], 0).unwrap();
         let (adapting, deadzone) = split(&controller, &instants).unwrap();
         assert_eq!(adapting.len() + deadzone.len(), 50);
-        assert!(!adapting.is_empty());
+        // With d_0 = 0.01 the run spends about half its steps on each side (509 and 491 of 1000 at stride 20).
+        assert!(
+            adapting.len() >= 10 && deadzone.len() >= 10,
+            "{} {}",
+            adapting.len(),
+            deadzone.len()
+        );
     }
 }
