@@ -17,6 +17,9 @@ pub type DynController<T> = Controller<T, Dyn, Dyn, Dyn, Dyn, Dyn>;
 /// A measured state `x` with its reference, ready for [`Controller::step`].
 pub type Point<T, P, N> = (OMatrix<T, P, N>, Reference<T, P, N>);
 
+/// Points split by where they fall: `(adapting, in_deadzone)`.
+pub type Split<T, P, N> = (Vec<Point<T, P, N>>, Vec<Point<T, P, N>>);
+
 /// One recorded control instant in `f64`, column-major: the measured state `x` (`p × n`), the reference
 /// trajectory (`p × n`) and the feedforward (`n`).
 #[derive(Clone, Debug, PartialEq)]
@@ -135,10 +138,7 @@ pub fn robot_instants(deadzone: f64, seed: u64, stride: usize) -> Result<Vec<Ins
 pub fn split<T, N, P, K, L, M>(
     controller: &Controller<T, N, P, K, L, M>,
     instants: &[Instant],
-) -> Result<(
-    Vec<(OMatrix<T, P, N>, Reference<T, P, N>)>,
-    Vec<(OMatrix<T, P, N>, Reference<T, P, N>)>,
-)>
+) -> Result<Split<T, P, N>>
 where
     T: Real,
     N: DimMul<N>,

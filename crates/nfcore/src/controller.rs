@@ -467,7 +467,6 @@ where
 
         // θc and θa, column by column over slices (no per-entry index checks, so the loops vectorise).
         let m = d.rules();
-        let width = m.max(1);
         let layer = b.boundary_layer;
         let strengths = self.strengths.as_slice();
         let spreads = self.spread_regressors.as_slice();
@@ -476,14 +475,15 @@ where
             .iter()
             .zip(self.radial.iter())
             .zip(gains.centres.iter().zip(gains.spreads.iter()));
-        for (i, ((values, spread_values), ((&sigma, &factor), (&gain_c, &gain_a)))) in theta
-            .theta_c
-            .as_mut_slice()
-            .chunks_exact_mut(width)
-            .zip(theta.theta_a.as_mut_slice().chunks_exact_mut(width))
-            .zip(per_subsystem)
-            .enumerate()
-        {
+        for (i, ((&sigma, &factor), (&gain_c, &gain_a))) in per_subsystem.enumerate() {
+            // Column slices by range, not `chunks_exact`: its length division stays a panic path where the
+            // zip is not inlined.
+            let (Some(values), Some(spread_values)) = (
+                theta.theta_c.as_mut_slice().get_mut(i * m..(i + 1) * m),
+                theta.theta_a.as_mut_slice().get_mut(i * m..(i + 1) * m),
+            ) else {
+                continue;
+            };
             let a = layer_column(strengths, m, column(i));
             let gain_c = -gain_c;
             if radial {

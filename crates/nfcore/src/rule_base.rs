@@ -197,7 +197,8 @@ where
             let Some((head, tail)) = grid.split_at_mut_checked(len) else {
                 return;
             };
-            for (block, label) in tail.chunks_exact_mut(len).zip(own.iter().skip(1)) {
+            // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
+            for (block, label) in tail.chunks_exact_mut(len.max(1)).zip(own.iter().skip(1)) {
                 let degree = label.degree(s);
                 for (out, &partial) in block.iter_mut().zip(head.iter()) {
                     *out = partial * degree;
