@@ -2,60 +2,22 @@
 //!
 //! `cargo run --release -p nfpaper --example reproduce`
 
-use nfpaper::{pendulum, robot, run};
-use nfplants::{InvertedPendulum, TwoLinkRobot};
+use nfpaper::{pendulum, robot};
 
 fn main() -> Result<(), nfcore::Error> {
     for seed in 0..5 {
-        let mut ctrl = pendulum::controller::<f64>(seed)?;
-        let plant = InvertedPendulum::default();
-        let steps = (pendulum::DURATION / pendulum::DT).round() as u64;
-        let adaptive = run(
-            &mut ctrl,
-            &plant,
-            &InvertedPendulum::reference(),
-            InvertedPendulum::initial_state(),
-            pendulum::DT,
-            steps,
-            5.0,
-            |_| {},
-        )?;
+        let adaptive = pendulum::experiment(&mut pendulum::controller::<f64>(seed)?)?;
         let mut frozen = pendulum::controller::<f64>(seed)?;
         frozen.freeze(true);
-        let fixed = run(
-            &mut frozen,
-            &plant,
-            &InvertedPendulum::reference(),
-            InvertedPendulum::initial_state(),
-            pendulum::DT,
-            steps,
-            5.0,
-            |_| {},
-        );
+        let fixed = pendulum::experiment(&mut frozen).map(|s| s.rms_error_tail[0]);
         println!(
-            "pendulum seed {seed}: adaptive tail RMS {:.4} rad (max {:.3}, peak u {:.1}, deadzone {:.2}); frozen {:?}",
-            adaptive.rms_error_tail[0],
-            adaptive.max_error[0],
-            adaptive.peak_u[0],
-            adaptive.deadzone_fraction,
-            fixed.map(|s| s.rms_error_tail[0])
+            "pendulum seed {seed}: adaptive tail RMS {:.4} rad (max {:.3}, peak u {:.1}, deadzone {:.2}); frozen {fixed:?}",
+            adaptive.rms_error_tail[0], adaptive.max_error[0], adaptive.peak_u[0], adaptive.deadzone_fraction,
         );
     }
     for seed in 0..5 {
         for d0 in robot::DEADZONES {
-            let mut ctrl = robot::controller::<f64>(d0, seed)?;
-            let plant = TwoLinkRobot::default();
-            let steps = (robot::DURATION / robot::DT).round() as u64;
-            let s = run(
-                &mut ctrl,
-                &plant,
-                &TwoLinkRobot::reference(),
-                TwoLinkRobot::initial_state(),
-                robot::DT,
-                steps,
-                5.0,
-                |_| {},
-            )?;
+            let s = robot::experiment(&mut robot::controller::<f64>(d0, seed)?)?;
             println!(
                 "robot seed {seed} d0 {d0}: tail RMS {:.4} / {:.4} rad, peak u {:.0} / {:.0}, deadzone {:.2}, supervisor {}",
                 s.rms_error_tail[0],

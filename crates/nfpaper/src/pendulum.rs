@@ -127,3 +127,22 @@ pub fn initial_parameters<T: Real>(seed: u64) -> Result<PendulumParameters<T>> {
 pub fn controller<T: Real>(seed: u64) -> Result<PendulumController<T>> {
     Controller::new(design(T::lit(DEADZONE))?, initial_parameters(seed)?)
 }
+
+/// The experiment's closed loop: [`DURATION`] s at [`DT`] on the paper's plant from its initial state, tracking
+/// its reference, with the statistics of the last 5 s.
+///
+/// # Errors
+/// The controller's step errors.
+pub fn experiment<T: Real>(controller: &mut PendulumController<T>) -> Result<crate::Summary<T, 1>> {
+    let steps = (DURATION / DT).round() as u64;
+    crate::run(
+        controller,
+        &nfplants::InvertedPendulum::<T>::default(),
+        &nfplants::InvertedPendulum::<T>::reference(),
+        nfplants::InvertedPendulum::<T>::initial_state(),
+        T::lit(DT),
+        steps,
+        T::lit(5.0),
+        |_| {},
+    )
+}

@@ -119,6 +119,25 @@ pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
     )
 }
 
+/// The experiment's closed loop: [`DURATION`] s at [`DT`] on the paper's plant from its initial state, tracking
+/// its reference, with the statistics of the last 5 s.
+///
+/// # Errors
+/// The controller's step errors.
+pub fn experiment<T: Real>(controller: &mut RobotController<T>) -> Result<crate::Summary<T, 2>> {
+    let steps = (DURATION / DT).round() as u64;
+    crate::run(
+        controller,
+        &nfplants::TwoLinkRobot::<T>::default(),
+        &nfplants::TwoLinkRobot::<T>::reference(),
+        nfplants::TwoLinkRobot::<T>::initial_state(),
+        T::lit(DT),
+        steps,
+        T::lit(5.0),
+        |_| {},
+    )
+}
+
 #[cfg(feature = "alloc")]
 mod initial {
     use super::*;

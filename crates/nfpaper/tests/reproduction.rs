@@ -4,25 +4,12 @@
 //! error to 0.027 rad; the adaptive controller, which must learn f and g from c_u(0) uniform in [−12, 12], lands
 //! at 0.03-0.075 rad over 30 seeds (0.049-0.074 for seeds 0-4). 0.08 rad is the bound asserted.
 
-use nfpaper::{pendulum, run};
-use nfplants::InvertedPendulum;
+use nfpaper::pendulum;
 
 fn tail_rms<T: nfcore::Real>(seed: u64, frozen: bool) -> Option<f64> {
     let mut ctrl = pendulum::controller::<T>(seed).ok()?;
     ctrl.freeze(frozen);
-    let steps = (pendulum::DURATION / pendulum::DT).round() as u64;
-    let summary = run(
-        &mut ctrl,
-        &InvertedPendulum::<T>::default(),
-        &InvertedPendulum::<T>::reference(),
-        InvertedPendulum::<T>::initial_state(),
-        T::lit(pendulum::DT),
-        steps,
-        T::lit(5.0),
-        |_| {},
-    )
-    .ok()?;
-    Some(summary.rms_error_tail[0].to_f64())
+    Some(pendulum::experiment(&mut ctrl).ok()?.rms_error_tail[0].to_f64())
 }
 
 #[test]
