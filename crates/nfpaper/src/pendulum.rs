@@ -134,7 +134,8 @@ pub fn controller<T: Real>(seed: u64) -> Result<PendulumController<T>> {
 /// # Errors
 /// The controller's step errors.
 pub fn experiment<T: Real>(controller: &mut PendulumController<T>) -> Result<crate::Summary<T, 1>> {
-    let steps = (DURATION / DT).round() as u64;
+    // Rounded to the nearest step (no `f64::round` without std).
+    let steps = (DURATION / DT + 0.5) as u64;
     crate::run(
         controller,
         &nfplants::InvertedPendulum::<T>::default(),

@@ -125,7 +125,8 @@ pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
 /// # Errors
 /// The controller's step errors.
 pub fn experiment<T: Real>(controller: &mut RobotController<T>) -> Result<crate::Summary<T, 2>> {
-    let steps = (DURATION / DT).round() as u64;
+    // Rounded to the nearest step (no `f64::round` without std).
+    let steps = (DURATION / DT + 0.5) as u64;
     crate::run(
         controller,
         &nfplants::TwoLinkRobot::<T>::default(),
