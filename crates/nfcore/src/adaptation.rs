@@ -100,19 +100,19 @@ impl<T: Real> Deadzone<T> {
 /// One forward-Euler step of a component `θ` with rate `rate`, with the component-wise projection onto
 /// `|θ| ≤ bound + ε*`. Returns whether the projection changed the step.
 ///
-/// Written with selects rather than early exits so that [`step_all_componentwise`] vectorises.
+/// Written with selects rather than early exits so that [`step_all_componentwise`] vectorises; `1/ε*` and
+/// `M + ε*` come computed once from the caller, a multiplication instead of a division per component.
 #[inline(always)]
-pub(crate) fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, layer: T, dt: T) -> bool {
+fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: T, limit: T, dt: T) -> bool {
     let value = *theta;
     let excess = value.abs() - bound;
     // `&`, not `&&`: both tests are cheap, and a branch would stop the loops from vectorising.
     let outward = (excess > T::zero()) & (value * rate > T::zero());
     // min(excess/ε*, 1) as a select: the same value, but `min` does not vectorise on baseline x86-64.
-    let depth = excess / layer;
+    let depth = excess * inverse_layer;
     let depth = if depth < T::one() { depth } else { T::one() };
     let rate = if outward { rate * (T::one() - depth) } else { rate };
     let next = value + dt * rate;
-    let limit = bound + layer;
     // `clamp` as two selects (the same result, NaN included).
     let low = if next < -limit { -limit } else { next };
     *theta = if low > limit { limit } else { low };
@@ -129,8 +129,9 @@ pub(crate) fn step_all_componentwise<T: Real>(
     layer: T,
     dt: T,
 ) -> usize {
+    let (inverse_layer, limit) = (T::one() / layer, bound + layer);
     values.iter_mut().zip(rates).fold(0, |projected, (value, rate)| {
-        projected + usize::from(step_componentwise(value, rate, bound, layer, dt))
+        projected + usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt))
     })
 }
 
@@ -166,15 +167,18 @@ mod tests {
 
     #[test]
     fn componentwise_step_never_leaves_the_widened_box() {
-        let mut theta = 1.9;
+        let mut theta = [1.9];
         for _ in 0..100 {
-            step_componentwise(&mut theta, 50.0, 2.0, 0.05, 0.01);
+            step_all_componentwise(&mut theta, [50.0].into_iter(), 2.0, 0.05, 0.01);
         }
-        assert!(theta <= 2.05 && theta > 2.0);
+        assert!(theta[0] <= 2.05 && theta[0] > 2.0);
         // Inward motion is never slowed.
-        let before = theta;
-        assert!(!step_componentwise(&mut theta, -1.0, 2.0, 0.05, 0.01));
-        assert_eq!(theta, before - 0.01);
+        let before = theta[0];
+        assert_eq!(
+            step_all_componentwise(&mut theta, [-1.0].into_iter(), 2.0, 0.05, 0.01),
+            0
+        );
+        assert_eq!(theta[0], before - 0.01);
     }
 
     #[test]

@@ -492,7 +492,8 @@ where
                     *value += dt * (rate - factor * *value);
                 }
             } else {
-                let rates = a.iter().map(|&aj| gain_c * aj * sigma);
+                let k = gain_c * sigma;
+                let rates = a.iter().map(|&aj| k * aj);
                 projected += step_all_componentwise(values, rates, b.centres, layer, dt);
             }
             if d.adapt_spreads {
@@ -503,7 +504,8 @@ where
                         *value += dt * (rate - factor * *value);
                     }
                 } else {
-                    let rates = s.iter().map(|&sj| gain_a * sj * sigma);
+                    let k = gain_a * sigma;
+                    let rates = s.iter().map(|&sj| k * sj);
                     projected += step_all_componentwise(spread_values, rates, b.spreads, layer, dt);
                 }
             }
@@ -529,7 +531,8 @@ where
                             *value += dt * rate;
                         }
                     } else {
-                        let rates = a_i.iter().map(|&a| g_ij * a * u_j * s_i);
+                        let k = g_ij * u_j * s_i;
+                        let rates = a_i.iter().map(|&a| k * a);
                         projected += step_all_componentwise(values, rates, b.credits, layer, dt);
                     }
                     continue;
@@ -551,10 +554,8 @@ where
                         *value += dt * rate;
                     }
                 } else {
-                    let rates = a_i
-                        .iter()
-                        .zip(a_j)
-                        .map(|(&a, &aj)| (g_ij * a * u_j * s_i + g_ji * aj * u_i * s_j) * half);
+                    let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
+                    let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
                     projected += step_all_componentwise(values, rates, b.credits, layer, dt);
                 }
                 for (other, &value) in mirror.iter_mut().zip(values.iter()) {
