@@ -90,6 +90,7 @@ extern crate alloc;
 
 pub mod adaptation;
 pub mod controller;
+pub mod defaults;
 pub mod design;
 pub mod dims;
 pub mod error;
