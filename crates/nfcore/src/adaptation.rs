@@ -17,7 +17,14 @@
 //! The update is integrated by forward Euler at the control period, `θ_{k+1} = θ_k + Δt θ̇(t_k)`: the plain
 //! discrete form of (34), using the regressor of the control just applied.
 
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, DimMul, OVector};
+
+use crate::design::Design;
+use crate::dims::ControllerAllocator;
 use crate::error::{Result, finite, positive};
+use crate::estimate::{centre_gain, layer_column, strength_column};
+use crate::parameters::Parameters;
 use crate::real::Real;
 
 /// How the update is kept inside the parameter box M.
@@ -122,7 +129,7 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
 /// [`step_componentwise`] for every component of `values` with the matching rate of `rates`; returns how many
 /// the projection changed. One loop of selects, which vectorises.
 #[inline(always)]
-pub(crate) fn step_all_componentwise<T: Real>(
+fn step_all_componentwise<T: Real>(
     values: &mut [T],
     rates: impl Iterator<Item = T>,
     bound: T,
@@ -137,7 +144,7 @@ pub(crate) fn step_all_componentwise<T: Real>(
 
 /// The distance from `θ` to the box `|θ_k| ≤ bound_k`, squared, accumulated component by component.
 #[inline]
-pub(crate) fn box_excess_squared<T: Real>(theta: T, bound: T) -> T {
+fn box_excess_squared<T: Real>(theta: T, bound: T) -> T {
     let excess = (theta.abs() - bound).max(T::zero());
     excess * excess
 }
@@ -146,11 +153,211 @@ pub(crate) fn box_excess_squared<T: Real>(theta: T, bound: T) -> T {
 ///
 /// `dot` is `θ_iᵀ θ̇_i`, `norm_squared` is `|θ_i|²` and `distance` is `dist(θ_i, M_i)`.
 #[inline]
-pub(crate) fn radial_factor<T: Real>(dot: T, norm_squared: T, distance: T, layer: T) -> T {
+fn radial_factor<T: Real>(dot: T, norm_squared: T, distance: T, layer: T) -> T {
     if dot <= T::zero() || norm_squared <= T::zero() || distance <= T::zero() {
         return T::zero();
     }
     (distance / layer).min(T::one()) * dot / norm_squared
+}
+
+/// What one update of (34) reads besides the parameters: the layer-2 buffers and the signals of this step.
+pub(crate) struct Signals<'a, T, N>
+where
+    T: Real,
+    N: Dim,
+    DefaultAllocator: Allocator<N>,
+{
+    /// The firing strengths, `m × columns` (one column when the rule base is shared).
+    pub(crate) strengths: &'a [T],
+    /// The spread regressors, laid out like `strengths`.
+    pub(crate) spreads: &'a [T],
+    /// The control `u` of (32) that enters the regressor.
+    pub(crate) u: &'a OVector<T, N>,
+    /// σ_i = bᵀ P_i e_i.
+    pub(crate) sigma: &'a OVector<T, N>,
+}
+
+/// One forward-Euler step of the whole update law (34), with the deadzone (36) already passed: θ̇_i = R_i⁻¹ w_i σ_i
+/// with `w_i = (−a_i, s_i, a_i u_1, …, a_i u_n)`, projected by the design's [`Projection`], and in the symmetric
+/// variant (39) the mean of the rates of ω_ij and ω_ji written to both. `radial` is the workspace of the radial
+/// factors. Returns the number of components the projection acted on.
+pub(crate) fn update<T, N, P, K, L, M>(
+    design: &Design<T, N, P, K, L, M>,
+    theta: &mut Parameters<T, N, M>,
+    signals: &Signals<'_, T, N>,
+    radial: &mut OVector<T, N>,
+    dt: T,
+) -> usize
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let d = design;
+    let n = d.subsystems();
+    let m = d.rules();
+    let b = d.bounds;
+    let gains = &d.gains;
+    let is_radial = d.projection == Projection::Radial;
+    let column = |i: usize| strength_column(d.shared, i);
+    let (strengths, spreads) = (signals.strengths, signals.spreads);
+    let mut projected = 0;
+
+    if is_radial {
+        projected += radial_factors(d, theta, signals, radial);
+    }
+
+    // θc and θa, column by column over slices (no per-entry index checks, so the loops vectorise).
+    let layer = b.boundary_layer;
+    let per_subsystem = signals
+        .sigma
+        .iter()
+        .zip(radial.iter())
+        .zip(gains.centres.iter().zip(gains.spreads.iter()));
+    for (i, ((&sigma, &factor), (&gain_c, &gain_a))) in per_subsystem.enumerate() {
+        // Column slices by range, not `chunks_exact`: its length division stays a panic path where the
+        // zip is not inlined.
+        let (Some(values), Some(spread_values)) = (
+            theta.theta_c.as_mut_slice().get_mut(i * m..(i + 1) * m),
+            theta.theta_a.as_mut_slice().get_mut(i * m..(i + 1) * m),
+        ) else {
+            continue;
+        };
+        let a = layer_column(strengths, m, column(i));
+        let gain_c = centre_gain(gain_c);
+        if is_radial {
+            for (value, &aj) in values.iter_mut().zip(a) {
+                let rate = gain_c * aj * sigma;
+                *value += dt * (rate - factor * *value);
+            }
+        } else {
+            let k = gain_c * sigma;
+            let rates = a.iter().map(|&aj| k * aj);
+            projected += step_all_componentwise(values, rates, b.centres, layer, dt);
+        }
+        if d.adapt_spreads {
+            let s = layer_column(spreads, m, column(i));
+            if is_radial {
+                for (value, &sj) in spread_values.iter_mut().zip(s) {
+                    let rate = gain_a * sj * sigma;
+                    *value += dt * (rate - factor * *value);
+                }
+            } else {
+                let k = gain_a * sigma;
+                let rates = s.iter().map(|&sj| k * sj);
+                projected += step_all_componentwise(spread_values, rates, b.spreads, layer, dt);
+            }
+        }
+    }
+
+    // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i. In the symmetric variant (39) the pair (i, j),
+    // (j, i) takes the mean of both rates, computed once and written to both, so ω_ij = ω_ji bit for bit.
+    let at = |v: &OVector<T, N>, i: usize| v.get(i).copied().unwrap_or_else(T::zero);
+    let gain = |i: usize, j: usize| gains.credits.get((i, j)).copied().unwrap_or_else(T::zero);
+    let (u, sigma) = (signals.u, signals.sigma);
+    for i in 0..n {
+        let first = if d.symmetric { i } else { 0 };
+        for j in first..n {
+            let a_i = layer_column(strengths, m, column(i));
+            let (g_ij, u_j, s_i, f_i) = (gain(i, j), at(u, j), at(sigma, i), at(radial, i));
+            let (own, mirrored) = (i * n + j, j * n + i);
+            if !d.symmetric || i == j {
+                let Some(values) = theta.omega.as_mut_slice().get_mut(own * m..(own + 1) * m) else {
+                    continue;
+                };
+                if is_radial {
+                    for (value, &a) in values.iter_mut().zip(a_i) {
+                        let rate = g_ij * a * u_j * s_i - f_i * *value;
+                        *value += dt * rate;
+                    }
+                } else {
+                    let k = g_ij * u_j * s_i;
+                    let rates = a_i.iter().map(|&a| k * a);
+                    projected += step_all_componentwise(values, rates, b.credits, layer, dt);
+                }
+                continue;
+            }
+            // i < j: ω_ij lies before ω_ji.
+            let Some((head, tail)) = theta.omega.as_mut_slice().split_at_mut_checked(mirrored * m) else {
+                continue;
+            };
+            let (Some(values), Some(mirror)) = (head.get_mut(own * m..(own + 1) * m), tail.get_mut(..m)) else {
+                continue;
+            };
+            let a_j = layer_column(strengths, m, column(j));
+            let (g_ji, u_i, s_j, f_j) = (gain(j, i), at(u, i), at(sigma, j), at(radial, j));
+            let half = T::lit(0.5);
+            if is_radial {
+                for (((value, &other), &a), &aj) in values.iter_mut().zip(mirror.iter()).zip(a_i).zip(a_j) {
+                    let rate = ((g_ij * a * u_j * s_i - f_i * *value) + (g_ji * aj * u_i * s_j - f_j * other)) * half;
+                    *value += dt * rate;
+                }
+            } else {
+                let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
+                let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
+                projected += step_all_componentwise(values, rates, b.credits, layer, dt);
+            }
+            for (other, &value) in mirror.iter_mut().zip(values.iter()) {
+                *other = value;
+            }
+        }
+    }
+    projected
+}
+
+/// The radial factors `d_M θ_iᵀ θ̇_i / |θ_i|²` of (36)-(37) of every subsystem into `radial`; returns how many
+/// subsystems are projected.
+fn radial_factors<T, N, P, K, L, M>(
+    d: &Design<T, N, P, K, L, M>,
+    theta: &Parameters<T, N, M>,
+    signals: &Signals<'_, T, N>,
+    radial: &mut OVector<T, N>,
+) -> usize
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let (n, m, b, gains) = (d.subsystems(), d.rules(), d.bounds, &d.gains);
+    let mut projected = 0;
+    for i in 0..n {
+        let column = strength_column(d.shared, i);
+        let a = layer_column(signals.strengths, m, column);
+        let s = layer_column(signals.spreads, m, column);
+        let sigma = signals.sigma[i];
+        let (mut dot, mut norm, mut excess) = (T::zero(), T::zero(), T::zero());
+        let mut add = |value: T, rate: T, bound: T| {
+            dot += value * rate;
+            norm += value * value;
+            excess += box_excess_squared(value, bound);
+        };
+        for (k, &aj) in a.iter().enumerate() {
+            add(
+                theta.theta_c[(k, i)],
+                centre_gain(gains.centres[i]) * aj * sigma,
+                b.centres,
+            );
+            if d.adapt_spreads {
+                let sj = s.get(k).copied().unwrap_or_else(T::zero);
+                add(theta.theta_a[(k, i)], gains.spreads[i] * sj * sigma, b.spreads);
+            }
+            for j in 0..n {
+                let rate = gains.credits[(i, j)] * aj * signals.u[j] * sigma;
+                add(theta.omega[(k, i * n + j)], rate, b.credits);
+            }
+        }
+        radial[i] = radial_factor(dot, norm, excess.sqrt(), b.boundary_layer);
+        projected += usize::from(radial[i] > T::zero());
+    }
+    projected
 }
 
 #[cfg(test)]

@@ -13,11 +13,13 @@
 
 use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
 
-use crate::adaptation::{Projection, box_excess_squared, radial_factor, step_all_componentwise};
+use crate::adaptation::{self, Signals};
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
-use crate::linalg::{dot, solve_in_place};
+use crate::estimate::{f_hat, g_hat_entry, layer_column, strength_column};
+use crate::fsrca::lmom_location;
+use crate::linalg::solve_in_place;
 use crate::parameters::Parameters;
 use crate::real::Real;
 use crate::supervisor::Intervention;
@@ -219,7 +221,7 @@ where
 
     /// The firing strengths `a_i` of the last step (layer 2 of §4.2).
     pub fn strengths(&self, i: usize) -> Option<&[T]> {
-        let column = if self.design.shared { 0 } else { i };
+        let column = strength_column(self.design.shared, i);
         if i >= self.design.subsystems() {
             return None;
         }
@@ -258,15 +260,11 @@ where
             .zip(centres.iter())
             .zip(spreads.iter())
         {
+            // (23) with c_u = θc/ω_ii and β a_LR = θa/ω_ii.
             *c = if w == T::zero() {
                 T::zero()
             } else {
-                let inverse = if a > T::zero() {
-                    self.design.shape.inverse(a)
-                } else {
-                    T::zero()
-                };
-                (tc - ta * inverse) / w
+                lmom_location(tc / w, ta / w, self.design.shape, a)
             };
         }
         Ok(())
@@ -307,7 +305,17 @@ where
         }
         let in_deadzone = d.deadzone.holds(self.sigma.iter());
         let adapted = !in_deadzone && !self.frozen;
-        let projected = if adapted { self.adapt(dt) } else { 0 };
+        let projected = if adapted {
+            let signals = Signals {
+                strengths: self.strengths.as_slice(),
+                spreads: self.spread_regressors.as_slice(),
+                u: &self.u,
+                sigma: &self.sigma,
+            };
+            adaptation::update(&self.design, &mut self.parameters, &signals, &mut self.radial, dt)
+        } else {
+            0
+        };
 
         let c = &mut self.counters;
         c.steps += 1;
@@ -389,15 +397,15 @@ where
         let strengths = self.strengths.as_slice();
         let spreads = self.spread_regressors.as_slice();
         for i in 0..n {
-            let column = if d.shared { 0 } else { i };
+            let column = strength_column(d.shared, i);
             let a = layer_column(strengths, m, column);
-            let mut f_hat = dot::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a);
-            if self.spreads_active {
-                f_hat -= dot::<T, M>(
+            let spread_term = self.spreads_active.then(|| {
+                (
                     layer_column(theta.theta_a.as_slice(), m, i),
                     layer_column(spreads, m, column),
-                );
-            }
+                )
+            });
+            let f_hat = f_hat::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a, spread_term);
             let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
             self.rhs[i] = f_hat + r;
             for j in 0..n {
@@ -405,8 +413,8 @@ where
                     self.g_hat[(i, j)] = self.g_hat[(j, i)];
                     continue;
                 }
-                let g = dot::<T, M>(layer_column(theta.omega.as_slice(), m, i * n + j), a);
-                self.g_hat[(i, j)] = if i == j { g + T::one() } else { g };
+                let omega = layer_column(theta.omega.as_slice(), m, i * n + j);
+                self.g_hat[(i, j)] = g_hat_entry::<T, M>(omega, a, i == j);
             }
         }
         let intervention = if supervise {
@@ -423,147 +431,6 @@ where
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));
         }
         Ok(intervention)
-    }
-
-    /// One forward-Euler step of (34) with the deadzone already passed; returns the projected component count.
-    fn adapt(&mut self, dt: T) -> usize {
-        let d = &self.design;
-        let n = d.subsystems();
-        let b = d.bounds;
-        let theta = &mut self.parameters;
-        let gains = &d.gains;
-        let radial = d.projection == Projection::Radial;
-        let mut projected = 0;
-
-        // The rate of every component, w σ scaled by its gain; the regressor of ω_ij is a_i u_j.
-        let strengths = &self.strengths;
-        let column = |i: usize| if d.shared { 0 } else { i };
-        if radial {
-            // Per subsystem: d_M θ_iᵀ θ̇_i / |θ_i|² from (36)-(37).
-            for i in 0..n {
-                let a = strengths.column(column(i));
-                let sigma = self.sigma[i];
-                let (mut dot, mut norm, mut excess) = (T::zero(), T::zero(), T::zero());
-                let mut add = |value: T, rate: T, bound: T| {
-                    dot += value * rate;
-                    norm += value * value;
-                    excess += box_excess_squared(value, bound);
-                };
-                for (k, &aj) in a.iter().enumerate() {
-                    add(theta.theta_c[(k, i)], -gains.centres[i] * aj * sigma, b.centres);
-                    if d.adapt_spreads {
-                        let s = self.spread_regressors[(k, column(i))];
-                        add(theta.theta_a[(k, i)], gains.spreads[i] * s * sigma, b.spreads);
-                    }
-                    for j in 0..n {
-                        let rate = gains.credits[(i, j)] * aj * self.u[j] * sigma;
-                        add(theta.omega[(k, i * n + j)], rate, b.credits);
-                    }
-                }
-                self.radial[i] = radial_factor(dot, norm, excess.sqrt(), b.boundary_layer);
-                projected += usize::from(self.radial[i] > T::zero());
-            }
-        }
-
-        // θc and θa, column by column over slices (no per-entry index checks, so the loops vectorise).
-        let m = d.rules();
-        let layer = b.boundary_layer;
-        let strengths = self.strengths.as_slice();
-        let spreads = self.spread_regressors.as_slice();
-        let per_subsystem = self
-            .sigma
-            .iter()
-            .zip(self.radial.iter())
-            .zip(gains.centres.iter().zip(gains.spreads.iter()));
-        for (i, ((&sigma, &factor), (&gain_c, &gain_a))) in per_subsystem.enumerate() {
-            // Column slices by range, not `chunks_exact`: its length division stays a panic path where the
-            // zip is not inlined.
-            let (Some(values), Some(spread_values)) = (
-                theta.theta_c.as_mut_slice().get_mut(i * m..(i + 1) * m),
-                theta.theta_a.as_mut_slice().get_mut(i * m..(i + 1) * m),
-            ) else {
-                continue;
-            };
-            let a = layer_column(strengths, m, column(i));
-            let gain_c = -gain_c;
-            if radial {
-                for (value, &aj) in values.iter_mut().zip(a) {
-                    let rate = gain_c * aj * sigma;
-                    *value += dt * (rate - factor * *value);
-                }
-            } else {
-                let k = gain_c * sigma;
-                let rates = a.iter().map(|&aj| k * aj);
-                projected += step_all_componentwise(values, rates, b.centres, layer, dt);
-            }
-            if d.adapt_spreads {
-                let s = layer_column(spreads, m, column(i));
-                if radial {
-                    for (value, &sj) in spread_values.iter_mut().zip(s) {
-                        let rate = gain_a * sj * sigma;
-                        *value += dt * (rate - factor * *value);
-                    }
-                } else {
-                    let k = gain_a * sigma;
-                    let rates = s.iter().map(|&sj| k * sj);
-                    projected += step_all_componentwise(spread_values, rates, b.spreads, layer, dt);
-                }
-            }
-        }
-
-        // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i. In the symmetric variant (39) the pair (i, j),
-        // (j, i) takes the mean of both rates, computed once and written to both, so ω_ij = ω_ji bit for bit.
-        let at = |v: &OVector<T, N>, i: usize| v.get(i).copied().unwrap_or_else(T::zero);
-        let gain = |i: usize, j: usize| gains.credits.get((i, j)).copied().unwrap_or_else(T::zero);
-        for i in 0..n {
-            let first = if d.symmetric { i } else { 0 };
-            for j in first..n {
-                let a_i = layer_column(strengths, m, column(i));
-                let (g_ij, u_j, s_i, f_i) = (gain(i, j), at(&self.u, j), at(&self.sigma, i), at(&self.radial, i));
-                let (own, mirrored) = (i * n + j, j * n + i);
-                if !d.symmetric || i == j {
-                    let Some(values) = theta.omega.as_mut_slice().get_mut(own * m..(own + 1) * m) else {
-                        continue;
-                    };
-                    if radial {
-                        for (value, &a) in values.iter_mut().zip(a_i) {
-                            let rate = g_ij * a * u_j * s_i - f_i * *value;
-                            *value += dt * rate;
-                        }
-                    } else {
-                        let k = g_ij * u_j * s_i;
-                        let rates = a_i.iter().map(|&a| k * a);
-                        projected += step_all_componentwise(values, rates, b.credits, layer, dt);
-                    }
-                    continue;
-                }
-                // i < j: ω_ij lies before ω_ji.
-                let Some((head, tail)) = theta.omega.as_mut_slice().split_at_mut_checked(mirrored * m) else {
-                    continue;
-                };
-                let (Some(values), Some(mirror)) = (head.get_mut(own * m..(own + 1) * m), tail.get_mut(..m)) else {
-                    continue;
-                };
-                let a_j = layer_column(strengths, m, column(j));
-                let (g_ji, u_i, s_j, f_j) = (gain(j, i), at(&self.u, i), at(&self.sigma, j), at(&self.radial, j));
-                let half = T::lit(0.5);
-                if radial {
-                    for (((value, &other), &a), &aj) in values.iter_mut().zip(mirror.iter()).zip(a_i).zip(a_j) {
-                        let rate =
-                            ((g_ij * a * u_j * s_i - f_i * *value) + (g_ji * aj * u_i * s_j - f_j * other)) * half;
-                        *value += dt * rate;
-                    }
-                } else {
-                    let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
-                    let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
-                    projected += step_all_componentwise(values, rates, b.credits, layer, dt);
-                }
-                for (other, &value) in mirror.iter_mut().zip(values.iter()) {
-                    *other = value;
-                }
-            }
-        }
-        projected
     }
 
     /// The cascade view of §4.2, (26)-(31), for inspection: u0 = D̂⁻¹(f̂ + r), W = −(I + Ĉ⁻¹D̂)⁻¹ and the
@@ -631,22 +498,13 @@ where
         let d = &self.design;
         let n = d.subsystems();
         let dn = N::from_usize(n);
+        let m = d.rules();
         OMatrix::from_fn_generic(dn, dn, |i, j| {
-            let column = if d.shared { 0 } else { i };
-            let g = self
-                .parameters
-                .omega
-                .column(i * n + j)
-                .dot(&self.strengths.column(column));
-            if i == j { g + T::one() } else { g }
+            let a = layer_column(self.strengths.as_slice(), m, strength_column(d.shared, i));
+            let omega = layer_column(self.parameters.omega.as_slice(), m, i * n + j);
+            g_hat_entry::<T, M>(omega, a, i == j)
         })
     }
-}
-
-/// Column `c` of a layer-2 buffer laid out `m × n` (empty if out of range).
-#[inline(always)]
-fn layer_column<T>(buffer: &[T], m: usize, c: usize) -> &[T] {
-    buffer.get(c * m..(c + 1) * m).unwrap_or(&[])
 }
 
 /// The four-layer network's last layer seen as the cascade (26), (28)-(29), for inspection and tests.

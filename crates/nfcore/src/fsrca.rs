@@ -1,27 +1,21 @@
-//! The fuzzy system with two-stage rule credit assignment, FS-RCA (§3, §4.1; DESIGN.md §2), as a standalone
+//! The fuzzy system with two-stage rule credit assignment, FS-RCA (§3, §4.1), as a standalone
 //! multi-input single-output system.
 //!
 //! Rule `j` of a [`GridRuleBase`] fires with the strength `A^j(s)` (product T-norm after a singleton fuzzifier,
 //! A2, A4). Its consequent is an LR set with centre `c^j` and spreads `a_L^j`, `a_R^j`, reshaped by the stage-I
-//! credit `β^j` (DESIGN.md §2, the lost (22)); the LMOM implication (15)-(16) turns it into a singleton at `c̃^j`,
+//! credit `β^j` (the lost (22), decided in docs/paper-notes.md); the LMOM implication (15)-(16) turns it into a singleton at `c̃^j`,
 //! and the stage-II credit `ω^j` weighs the rule's recommendation (7).
 //!
 //! ```text
-//! B̃^j(u) = L((c^j − u) / (β^j a_L^j))   for u ≤ c^j                                   (22), DESIGN.md §2
+//! B̃^j(u) = L((c^j − u) / (β^j a_L^j))   for u ≤ c^j                                   (22)
 //!          R((u − c^j) / (β^j a_R^j))   for u > c^j
 //! c̃^j    = midpoint of {u : B̃^j(u) ≥ A^j} = c^j − β^j a_LR^j L⁻¹(A^j),  a_LR = (a_L − a_R)/2   (15)-(16), (23)
 //! ```
 //!
 //! Three defuzzifiers:
-//! - [`FuzzySystem::centre_average`], (10): the controller's, in closed form.
+//! - [`FuzzySystem::centre_average`], (10): the controller's, in closed form, here.
 //! - [`FuzzySystem::centre_of_area`], (9), and [`FuzzySystem::max_criterion`], (11): numerical, on an
-//!   [`OutputGrid`]. The LMOM singletons make the output set (8) a set of isolated points, on which an area or a
-//!   maximum over an interval is degenerate, so these two use the aggregated set of the min implication (the
-//!   paper's (6) with `I = min`) and the max T-conorm:
-//!
-//! ```text
-//! F(u) = max_j ω^j · min(A^j, B̃^j(u))                                                   (6), (8) with I = min
-//! ```
+//!   [`OutputGrid`], in [`crate::defuzzifier`].
 //!
 //! Nothing here allocates: the caller lends the storage for the `m` firing strengths.
 //!
@@ -49,72 +43,11 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
+pub use crate::defuzzifier::OutputGrid;
 use crate::error::{Error, Result, finite, positive, same_size};
 use crate::membership::Shape;
 use crate::real::Real;
 use crate::rule_base::GridRuleBase;
-
-/// A uniform grid over the output interval `[lo, hi]` for the numerical defuzzifiers (9) and (11).
-///
-/// ```text
-/// u_i = lo + i·h,   i = 0, …, points − 1,   h = (hi − lo) / (points − 1)   (the resolution)
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OutputGrid<T> {
-    lo: T,
-    hi: T,
-    points: usize,
-}
-
-impl<T: Real> OutputGrid<T> {
-    /// `points` equally spaced points from `lo` to `hi`.
-    ///
-    /// # Errors
-    /// [`Error::NonFinite`] for a non-finite bound or width `hi − lo`, [`Error::Inconsistent`] unless `lo < hi`,
-    /// [`Error::OutOfRange`] for fewer than 2 points.
-    pub fn new(lo: T, hi: T, points: usize) -> Result<Self> {
-        finite("output interval lo", lo)?;
-        finite("output interval hi", hi)?;
-        if lo >= hi {
-            return Err(Error::Inconsistent("the output interval needs lo < hi"));
-        }
-        finite("output interval width hi - lo", hi - lo)?;
-        if points < 2 {
-            return Err(Error::OutOfRange {
-                name: "grid points",
-                value: points as f64,
-                min: 2.0,
-                max: usize::MAX as f64,
-            });
-        }
-        Ok(Self { lo, hi, points })
-    }
-
-    /// The lower end `lo`.
-    pub fn lo(&self) -> T {
-        self.lo
-    }
-
-    /// The upper end `hi`.
-    pub fn hi(&self) -> T {
-        self.hi
-    }
-
-    /// The number of grid points.
-    pub fn points(&self) -> usize {
-        self.points
-    }
-
-    /// The resolution `h = (hi − lo) / (points − 1)`.
-    pub fn resolution(&self) -> T {
-        (self.hi - self.lo) / T::lit((self.points - 1) as f64)
-    }
-
-    /// The grid point `u_i = lo + i·h`.
-    pub fn point(&self, i: usize) -> T {
-        self.lo + self.resolution() * T::lit(i as f64)
-    }
-}
 
 /// A multi-input single-output FS-RCA: a grid rule base, one LR consequent per rule with a shared shape, and the
 /// two stages of rule credits (§3, §4.1).
@@ -300,7 +233,7 @@ where
         }
     }
 
-    /// The stage-I reshaped consequent `B̃^j(u)` of rule `rule` (DESIGN.md §2, the lost (22)); `None` if
+    /// The stage-I reshaped consequent `B̃^j(u)` of rule `rule` (the lost (22)); `None` if
     /// `rule ≥ m`.
     ///
     /// ```text
@@ -325,17 +258,6 @@ where
     /// weight in any defuzzifier. A NaN degree gives NaN.
     pub fn lmom_location(&self, rule: usize, degree: T) -> Option<T> {
         self.consequent(rule).map(|set| set.lmom_location(self.shape, degree))
-    }
-
-    /// The aggregated output set `F(u) = max_j ω^j min(A^j, B̃^j(u))` (min implication, max T-conorm, (6) and (8)
-    /// with `I = min`) at `u`, for firing strengths `strengths` already computed (e.g. by
-    /// [`Self::firing_strengths`]). The basis of [`Self::centre_of_area`] and [`Self::max_criterion`].
-    ///
-    /// # Errors
-    /// [`Error::Dimension`] unless `strengths` is `m` long.
-    pub fn aggregated_set(&self, strengths: &[T], u: T) -> Result<T> {
-        same_size("firing strengths", self.rules(), strengths.len())?;
-        Ok(self.aggregate(strengths, u))
     }
 
     /// Centre-average defuzzification (10) with the LMOM locations (16), the controller's defuzzifier.
@@ -367,91 +289,9 @@ where
         output(numerator, denominator)
     }
 
-    /// Centre-of-area defuzzification (9) of the aggregated set `F` (see [`Self::aggregated_set`]), integrated by
-    /// the trapezoid rule on `grid`.
-    ///
-    /// ```text
-    /// u = ∫ F(u) u du / ∫ F(u) du  ≈  Σ_i w_i F(u_i) u_i / Σ_i w_i F(u_i),   w_0 = w_last = ½, else 1     (9)
-    /// ```
-    ///
-    /// The part of `F` outside `[lo, hi]` is ignored. Accuracy, with the resolution `h = (hi − lo)/(points − 1)`:
-    /// the error is of order `h²` where the grid resolves `F` (its pieces are smooth on the scale `h`, e.g.
-    /// `h` well below every `β^j a^j`), and of order `h` at edges steeper than the grid (a TYPE I consequent
-    /// clipped at a small `A` ends in a ramp about `A β a / b` wide). In every case each trapezoid cell errs by
-    /// at most `h` times the oscillation of `F (u − u_COA)` on it. Cost: `points · m` consequent evaluations.
-    /// `strengths` (`m` long) receives the firing strengths.
-    ///
-    /// # Errors
-    /// As [`Self::centre_average`]; [`Error::Inconsistent`] if `F` vanishes at every grid point (the interval
-    /// misses every fired rule's support).
-    pub fn centre_of_area(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
-        self.fire_any(state, strengths)?;
-        let (lo, h, last) = (grid.lo(), grid.resolution(), grid.points() - 1);
-        // Compensated sums: an f32 sum over thousands of points would otherwise lose digits.
-        let mut moment = CompensatedSum::default();
-        let mut area = CompensatedSum::default();
-        for i in 0..grid.points() {
-            let weight = if i == 0 || i == last { T::lit(0.5) } else { T::one() };
-            let index = T::lit(i as f64);
-            let f = weight * self.aggregate(strengths, lo + h * index);
-            // Moments about lo, in units of h: keeps the sum accurate for an interval far from zero.
-            moment.add(f * index);
-            area.add(f);
-        }
-        let (moment, area) = (moment.sum, area.sum);
-        if area <= T::zero() {
-            return Err(Error::Inconsistent(
-                "the aggregated output set vanishes on the whole output grid: widen [lo, hi]",
-            ));
-        }
-        let u = lo + h * (moment / area);
-        finite("defuzzified output u", u)
-    }
-
-    /// Max-criterion defuzzification (11) of the aggregated set `F` (see [`Self::aggregated_set`]) on `grid`: the
-    /// mean of the grid points at which `F` attains its largest grid value (mean of maxima).
-    ///
-    /// ```text
-    /// u = mean { u_i : F(u_i) = max_k F(u_k) }                                                      (11)
-    /// ```
-    ///
-    /// The maximum of `F` is `max_j ω^j A^j`, reached on that rule's whole α-cut, so (11) alone does not pick a
-    /// point: the mean of maxima is the centre of that plateau to within the resolution `h`, and the mean of
-    /// all plateaus if rules tie. Cost: `points · m` consequent evaluations. `strengths` (`m` long) receives
-    /// the firing strengths.
-    ///
-    /// # Errors
-    /// As [`Self::centre_of_area`].
-    pub fn max_criterion(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
-        self.fire_any(state, strengths)?;
-        let (lo, h) = (grid.lo(), grid.resolution());
-        let mut best = T::zero();
-        // Indices of the maxima, summed exactly: at most 2^64 indices below 2^64.
-        let mut index_sum: u128 = 0;
-        let mut count: u128 = 0;
-        for i in 0..grid.points() {
-            let f = self.aggregate(strengths, lo + h * T::lit(i as f64));
-            if f > best {
-                best = f;
-                index_sum = i as u128;
-                count = 1;
-            } else if f == best && count > 0 {
-                index_sum += i as u128;
-                count += 1;
-            }
-        }
-        if count == 0 {
-            return Err(Error::Inconsistent(
-                "the aggregated output set vanishes on the whole output grid: widen [lo, hi]",
-            ));
-        }
-        let mean_index = T::lit(index_sum as f64 / count as f64);
-        finite("defuzzified output u", lo + h * mean_index)
-    }
-
     /// Rule `j`'s consequent parameters, if `j < m`.
     #[inline]
-    fn consequent(&self, j: usize) -> Option<Consequent<T>> {
+    pub(crate) fn consequent(&self, j: usize) -> Option<Consequent<T>> {
         Some(Consequent {
             centre: *self.centres.as_slice().get(j)?,
             left: *self.left_spreads.as_slice().get(j)?,
@@ -459,39 +299,11 @@ where
             credit: *self.stage_one_credits.as_slice().get(j)?,
         })
     }
-
-    /// `F(u)` for strengths of the right length.
-    #[inline]
-    fn aggregate(&self, strengths: &[T], u: T) -> T {
-        let mut f = T::zero();
-        for (j, (&a, &omega)) in strengths.iter().zip(self.stage_two_credits.iter()).enumerate() {
-            if a > T::zero()
-                && let Some(set) = self.consequent(j)
-            {
-                f = f.max(omega * a.min(set.degree(self.shape, u)));
-            }
-        }
-        f
-    }
-
-    /// The firing strengths, and [`Error::NoRuleFired`] unless some rule fires with a nonzero credit.
-    fn fire_any(&self, state: &[T], strengths: &mut [T]) -> Result<()> {
-        self.firing_strengths(state, strengths)?;
-        let weight = strengths
-            .iter()
-            .zip(self.stage_two_credits.iter())
-            .fold(T::zero(), |sum, (&a, &omega)| sum + omega * a);
-        if weight > T::zero() {
-            Ok(())
-        } else {
-            Err(Error::NoRuleFired)
-        }
-    }
 }
 
 /// One rule's consequent and stage-I credit, copied out for evaluation.
 #[derive(Clone, Copy)]
-struct Consequent<T> {
+pub(crate) struct Consequent<T> {
     centre: T,
     left: T,
     right: T,
@@ -499,9 +311,9 @@ struct Consequent<T> {
 }
 
 impl<T: Real> Consequent<T> {
-    /// `B̃(u)`, (22) as decided in DESIGN.md §2.
+    /// `B̃(u)`, (22) as decided in docs/paper-notes.md.
     #[inline]
-    fn degree(&self, shape: Shape<T>, u: T) -> T {
+    pub(crate) fn degree(&self, shape: Shape<T>, u: T) -> T {
         if u <= self.centre {
             shape.eval((self.centre - u) / (self.credit * self.left))
         } else {
@@ -518,37 +330,20 @@ impl<T: Real> Consequent<T> {
     /// `c̃ = c − β a_LR L⁻¹(A)`, and `c` for `A = 0`, (16).
     #[inline]
     fn lmom_location(&self, shape: Shape<T>, degree: T) -> T {
-        let a = degree.min(T::one());
-        if a <= T::zero() {
-            return self.centre;
-        }
-        self.centre - self.credit * self.skew() * shape.inverse(a)
+        lmom_location(self.centre, self.credit * self.skew(), shape, degree)
     }
 }
 
-/// Kahan's compensated summation: the rounding error of each addition is carried into the next.
-struct CompensatedSum<T> {
-    sum: T,
-    carry: T,
-}
-
-impl<T: Real> Default for CompensatedSum<T> {
-    fn default() -> Self {
-        Self {
-            sum: T::zero(),
-            carry: T::zero(),
-        }
+/// The LMOM location of a rule fired with the strength `degree`, (16) and (23): `c̃ = c − (β a_LR) L⁻¹(A)`, with
+/// `skew = β a_LR`. A degree above 1 counts as 1 (`L⁻¹(1) = 0`); a rule that does not fire (`A ≤ 0`) is located
+/// at its centre `c`. The controller's implication locations use it with `c = θc/ω_ii` and `β a_LR = θa/ω_ii`.
+#[inline]
+pub(crate) fn lmom_location<T: Real>(centre: T, skew: T, shape: Shape<T>, degree: T) -> T {
+    let a = degree.min(T::one());
+    if a <= T::zero() {
+        return centre;
     }
-}
-
-impl<T: Real> CompensatedSum<T> {
-    #[inline]
-    fn add(&mut self, value: T) {
-        let corrected = value - self.carry;
-        let sum = self.sum + corrected;
-        self.carry = (sum - self.sum) - corrected;
-        self.sum = sum;
-    }
+    centre - skew * shape.inverse(a)
 }
 
 /// `numerator / denominator`, or [`Error::NoRuleFired`] for a zero denominator.

@@ -91,13 +91,17 @@ extern crate alloc;
 pub mod adaptation;
 pub mod controller;
 pub mod defaults;
+pub mod defuzzifier;
 pub mod design;
 pub mod dims;
 pub mod error;
+mod estimate;
 pub mod fsrca;
+pub mod hinf;
 #[cfg(feature = "alloc")]
 pub mod init;
 mod linalg;
+mod lyapunov;
 pub mod membership;
 pub mod parameters;
 pub mod real;
