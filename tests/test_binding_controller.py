@@ -1,4 +1,4 @@
-"""The Controller binding: one step against numpy, the Lyapunov identity of DESIGN.md section 4, bad input,
+"""The Controller binding: one step against numpy, the Lyapunov identity of docs/design.md section 4, bad input,
 pickling."""
 
 from __future__ import annotations
@@ -107,7 +107,7 @@ def make_case(rng: np.random.Generator, n: int, p: int, symmetric: bool, deadzon
 
 
 def numpy_step(case: Case, params: dict[str, np.ndarray], x: np.ndarray, ref: np.ndarray, dt: float) -> dict[str, Any]:
-    """DESIGN.md sections 3-4 in numpy: u, sigma, V and the updated parameters."""
+    """docs/design.md sections 3-4 in numpy: u, sigma, V and the updated parameters."""
     n, p = case.n, case.p
     riccati = case.controller.riccati
     xs = x.reshape(n, p)

@@ -66,7 +66,7 @@ def test_pendulum_design_of_the_paper_is_infeasible() -> None:
         nf.solve_riccati(a, b, q, 0.02)
     assert info.value.gamma_star == pytest.approx(0.316, abs=1e-3)
     assert info.value.rho == 0.02
-    # And rho = 0.5 gives DESIGN.md's P.
+    # And rho = 0.5 gives the P of docs/design.md section 4.
     np.testing.assert_allclose(nf.solve_riccati(a, b, q, 0.5), [[56.78, 0.5635], [0.5635, 0.0557]], rtol=1e-3)
 
 

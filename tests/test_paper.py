@@ -68,7 +68,7 @@ def test_pendulum_controller_starts_from_the_seeded_centres() -> None:
     assert np.array_equal(params["theta_c"][0], expected)  # theta_c = omega c_u with omega = 1
     assert np.array_equal(params["omega"], np.ones((1, 1, 25)))
     assert np.array_equal(params["theta_a"], np.zeros((1, 25)))
-    # rho = 0.5 with alpha = (10, 100), Q = 10 I: DESIGN.md section 4 gives P = [[56.78, 0.5635], [0.5635, 0.0557]].
+    # rho = 0.5 with alpha = (10, 100), Q = 10 I: docs/design.md section 4 has P = [[56.78, 0.5635], [0.5635, 0.0557]].
     assert np.allclose(controller.riccati[0], [[56.78, 0.5635], [0.5635, 0.0557]], rtol=2e-3)
     assert not controller.frozen and paper.pendulum_controller(frozen=True).frozen
 
@@ -92,7 +92,7 @@ def test_robot_controller_starts_from_the_fitted_credits() -> None:
 def test_the_pendulum_tracks(pendulum_runs: dict[int, SimulationResult]) -> None:
     # From x(0) = (-pi/60, 0) against y_d(0) = pi/30 the error starts at 0.157 rad; over the last 5 s every seed
     # holds it below 0.08 rad RMS. It cannot reach the 0.027 rad of a controller that knows f and g exactly:
-    # alpha = (10, 100) puts an error pole at -0.1 (DESIGN.md section 4), the deadzone d_0 = 0.005 on sigma stops
+    # alpha = (10, 100) puts an error pole at -0.1 (docs/design.md section 4), the deadzone d_0 = 0.005 on sigma stops
     # adaptation short of zero, and the disturbance 0.5 sin t keeps exciting the error.
     for seed, result in pendulum_runs.items():
         assert abs(result.e[0, 0]) == pytest.approx(math.pi / 20)
@@ -121,7 +121,7 @@ def test_the_pendulum_agrees_with_the_rust_run(
 def test_the_robot_tracks_better_with_the_small_deadzone(robot_runs: dict[str, SimulationResult]) -> None:
     small, large = robot_runs["small"], robot_runs["large"]
     # Joint 1 starts 1.5 rad off. With d_0 = 0.01 adaptation runs and the tail error is a fraction of the
-    # d_0 = 0.5 run's, whose error never leaves the deadzone (b^T P is about (0.05, 0.08), DESIGN.md section 4).
+    # d_0 = 0.5 run's, whose error never leaves the deadzone (b^T P is about (0.05, 0.08), docs/design.md section 4).
     assert tail(small) < 0.1
     assert tail(small) < 0.5 * tail(large)
     assert large.in_deadzone.mean() > 0.99 > 0.6 > small.in_deadzone.mean()
@@ -130,7 +130,7 @@ def test_the_robot_tracks_better_with_the_small_deadzone(robot_runs: dict[str, S
 def test_the_frozen_robot_tracks_worse(robot_runs: dict[str, SimulationResult]) -> None:
     frozen, small, large = robot_runs["frozen"], robot_runs["small"], robot_runs["large"]
     assert tail(frozen) > 2 * tail(small)
-    # With d_0 = 0.5 adaptation never runs, so that run is the frozen controller (DESIGN.md section 4).
+    # With d_0 = 0.5 adaptation never runs, so that run is the frozen controller (docs/design.md section 4).
     assert tail(frozen) == pytest.approx(tail(large), rel=1e-2)
     assert np.array_equal(frozen.parameter_norms[0], frozen.parameter_norms[-1])
 

@@ -31,7 +31,7 @@ class Oscillator:
 
 
 class PythonPendulum:
-    """The pendulum (57) typed in again in Python, with the DESIGN.md section 5 constants."""
+    """The pendulum (57) typed in again in Python, with the docs/design.md section 5 constants."""
 
     n_states, n_inputs, relative_degree = 2, 1, 2
 

@@ -12,7 +12,7 @@ figures as PNG files and the statistics of every run to ``DIR/summary.json``. ``
 fuzzy inference from Python against numpy and other fuzzy-logic libraries (:mod:`neurofuzzy.bench`,
 docs/benchmarks-python.md).
 
-The demo's antecedents are those of DESIGN.md section 5: five TYPE III (b = 2) labels per state, centres
+The demo's antecedents are those of docs/design.md section 5: five TYPE III (b = 2) labels per state, centres
 {-pi/6, -pi/12, 0, pi/12, pi/6} and spread pi/12, on the angle x1 and the angular velocity x2 (25 rules). The
 consequents are illustrative singletons, and the output is the centre-average defuzzification (10).
 """
@@ -35,7 +35,7 @@ NAMES = ("NB", "NS", "ZE", "PS", "PB")
 
 
 def pendulum_rule_base() -> GridRuleBase:
-    """The pendulum's 5 x 5 grid over (x1, x2), DESIGN.md section 5."""
+    """The pendulum's 5 x 5 grid over (x1, x2), docs/design.md section 5."""
     shape = Shape.type_iii(2.0)
     spread = math.pi / 12
     labels = [Membership.lr(k * spread, spread, spread, shape) for k in range(-2, 3)]

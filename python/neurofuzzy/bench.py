@@ -11,7 +11,7 @@ What is measured (every time is a median over repeated batches of ``time.perf_co
   the robot (256 rules, ``n = 2``, symmetric credits), at a state outside the deadzone (the paper's initial state
   against ``y_d(0)``: the step adapts) and at a state inside it (``x = y_d``, so ``sigma = 0``: no adaptation);
 - :class:`NumpyController`, the same step written with vectorised numpy as a careful user without this library
-  would write it (DESIGN.md sections 3-4): the label degrees and their tensor product, f-hat, G-hat, the
+  would write it (docs/design.md sections 3-4): the label degrees and their tensor product, f-hat, G-hat, the
   supervisor's eigenvalue floor by :func:`numpy.linalg.eigh`, ``u = solve(G-hat, f-hat + r)``, sigma, the
   deadzone, the component-wise projected Euler update and the symmetric averaging of (39). It reproduces
   ``Controller.step`` to rounding (``tests/test_bench.py`` checks ``u`` and the parameters to 1e-9);
@@ -197,7 +197,7 @@ def _robot_degrees(s: Array) -> Array:
 
 
 def _project(theta: Array, rate: Array, bound: float, layer: float, dt: float) -> tuple[Array, NDArray[np.bool_]]:
-    """The component-wise projected Euler step of DESIGN.md section 4: an outward rate beyond the bound is scaled
+    """The component-wise projected Euler step of docs/design.md section 4: an outward rate beyond the bound is scaled
     by ``1 - min(1, (|theta| - M)/eps*)``, then the result is clamped to ``M + eps*``."""
     excess = np.abs(theta) - bound
     outward = (excess > 0.0) & (theta * rate > 0.0)
@@ -209,7 +209,7 @@ def _project(theta: Array, rate: Array, bound: float, layer: float, dt: float) -
 
 @dataclass
 class NumpyController:
-    """The adaptive controller's step (DESIGN.md sections 3-4) in vectorised numpy, for one shared rule base.
+    """The adaptive controller's step (docs/design.md sections 3-4) in vectorised numpy, for one shared rule base.
 
     It is the comparison of the benchmark: what a careful user without this library would write, with the same
     arithmetic as ``nfcore``'s step so that both give the same ``u`` and parameters to rounding. The supervisor is

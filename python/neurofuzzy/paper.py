@@ -1,6 +1,6 @@
 """The two experiments of section 7, value for value as the Rust crate ``nfpaper`` sets them up.
 
-Where the paper's value is missing or infeasible, the choice is that of DESIGN.md section 5, recorded with its
+Where the paper's value is missing or infeasible, the choice is that of docs/design.md ("design.md N" below), with its
 reason in ``docs/paper-notes.md``. A Python run and a Rust run (``cargo run --release -p nfpaper --example
 reproduce``) of the same seed start from the same parameters (same generator, same sampling) and drive the same
 Rust controller and plant, so they agree to rounding.
@@ -10,40 +10,40 @@ Inverted pendulum (section 7.1, Fig. 10), ``n = 1``, ``p = 2``:
 .. code-block:: text
 
     setting      value                                                        source
-    plant        (57), g = 9.8, m_c = 1, m = 0.1, l = 0.5, v = 0.5 sin t      (57); masses missing: DESIGN.md 5
-    x(0)         (-pi/60, 0)                                                  missing: DESIGN.md 5
+    plant        (57), g = 9.8, m_c = 1, m = 0.1, l = 0.5, v = 0.5 sin t      (57); masses missing: design.md 5
+    x(0)         (-pi/60, 0)                                                  missing: design.md 5
     y_d          pi/15 sin t + pi/30 cos t                                    7.1
-    rule base    5 TYPE III (b = 2) labels per state, centres                 Fig. 9 lost: DESIGN.md 5
+    rule base    5 TYPE III (b = 2) labels per state, centres                 Fig. 9 lost: design.md 5
                  {-pi/6, -pi/12, 0, pi/12, pi/6}, spread pi/12: 25 rules
     alpha        (10, 100)                                                    7.1
     Q, rho       10 I, 0.5                                                    printed rho = 0.02 < gamma* = 0.316
     R            blockdiag(0.02 I, 0.01 I, 1.0 I): gains 50, 100, 1           7.1
     bounds       |theta_c| <= 15, |theta_a| <= 6, |omega| <= 2, eps* = 0.05   7.1
     initial      c_u uniform in [-12, 12], a_L = a_R = 2 (a_LR = 0),          7.1; theta_c = omega c_u:
-                 omega = 1, theta_c = omega c_u                               DESIGN.md 4
-    d_0, delta   0.005, 0.1                                                   DESIGN.md 5
-    dt, length   1 ms, 20 s                                                   missing: DESIGN.md 5
+                 omega = 1, theta_c = omega c_u                               design.md 4
+    d_0, delta   0.005, 0.1                                                   design.md 5
+    dt, length   1 ms, 20 s                                                   missing: design.md 5
 
 Two-link robot (section 7.2, Fig. 12), ``n = 2``, ``p = 2``:
 
 .. code-block:: text
 
     setting      value                                                        source
-    plant        (58)-(59): l = (2, 1.6), r = l/2, J = (5, 5), m = (0.5, 6.35) 7.2; Coriolis, gravity: DESIGN.md 5
+    plant        (58)-(59): l = (2, 1.6), r = l/2, J = (5, 5), m = (0.5, 6.35) 7.2; Coriolis, gravity: design.md 5
     x(0)         q = (-1.5, -1.2), q' = 0                                     7.2
     y_d          (60)                                                         7.2
     rule base    NB, NS, PS, PB on each of (q1, q1', q2, q2'): 256 rules      7.2
     alpha_i      (100, 65)                                                    7.2
     Q_i, rho     10 I, 0.5                                                    printed rho = 0.01 < gamma* = 0.0489
     R_1, R_2     blockdiag(0.005 I, 3000 I, 2000 I), blockdiag(0.005 I, 2000 I, 3000 I)   7.2
-    G-hat        symmetric (omega_12 = omega_21), a_LR fixed at 0             DESIGN.md 4-5
+    G-hat        symmetric (omega_12 = omega_21), a_LR fixed at 0             design.md 4-5
     bounds       |theta_c| <= 100, |omega| <= 2, eps* = 0.05                  7.2
     initial      c_u uniform in (-50, 50); omega by minimum-norm least        6.2, 7.2
                  squares against the nominal robot's M^-1 (J = (4.8, 5.1),
                  m = (0.48, 6.30)) at 32 points over one 8 s period of (60);
                  theta_c_i = omega_ii c_u,i
-    d_0, delta   0.01 (and 0.5 for Fig. 12's second run), 0.02                Fig. 12's "rho = 0.01 vs 0.5": DESIGN.md 4
-    dt, length   1 ms, 20 s                                                   missing: DESIGN.md 5
+    d_0, delta   0.01 (and 0.5 for Fig. 12's second run), 0.02                Fig. 12's "rho = 0.01 vs 0.5": design.md 4
+    dt, length   1 ms, 20 s                                                   missing: design.md 5
 """
 
 from __future__ import annotations
@@ -152,14 +152,14 @@ class SplitMix64:
 
 
 def pendulum_plant() -> InvertedPendulum:
-    """The pendulum (57) with the standard masses of DESIGN.md section 5 and ``v = 0.5 sin t``."""
+    """The pendulum (57) with the standard masses of docs/design.md section 5 and ``v = 0.5 sin t``."""
     return InvertedPendulum(g=9.8, cart_mass=1.0, pole_mass=0.1, half_length=0.5, disturbance_amplitude=0.5)
 
 
 def pendulum_rule_base() -> GridRuleBase:
     """Five TYPE III (b = 2) labels per state with centres ``k pi/12``, ``k = -2..2``, spread ``pi/12``: 25 rules.
 
-    Fig. 9, which gave the paper's membership functions, is lost; this is DESIGN.md section 5's choice.
+    Fig. 9, which gave the paper's membership functions, is lost; this is docs/design.md section 5's choice.
     """
     spread = math.pi / 12
     labels = [Membership.lr(k * spread, spread, spread, Shape.type_iii(2.0)) for k in (-2.0, -1.0, 0.0, 1.0, 2.0)]
@@ -195,7 +195,7 @@ def pendulum_controller(seed: int = 0, deadzone: float = PENDULUM_DEADZONE, froz
     base = pendulum_rule_base()
     m = base.rules
     omega = np.ones((1, 1, m))
-    # theta_c is the product omega c_u (DESIGN.md section 4): with omega = 1 it equals c_u.
+    # theta_c is the product omega c_u (docs/design.md section 4): with omega = 1 it equals c_u.
     theta_c = omega[0, 0] * pendulum_initial_centres(seed, m)
     controller = Controller(
         base,
@@ -309,7 +309,7 @@ def robot_controller(deadzone: float = ROBOT_DEADZONES[0], seed: int = 0, frozen
         supervisor="spd",
         delta=0.02,
         projection="componentwise",
-        # G = M^-1 is symmetric (DESIGN.md section 4): omega_12 = omega_21 at all times.
+        # G = M^-1 is symmetric (docs/design.md section 4): omega_12 = omega_21 at all times.
         symmetric=True,
         adapt_spreads=False,
     )
@@ -318,7 +318,7 @@ def robot_controller(deadzone: float = ROBOT_DEADZONES[0], seed: int = 0, frozen
     theta_c = np.zeros((2, m))
     for i in range(2):
         for j in range(m):
-            # theta_c_i = omega_ii c_u,i (DESIGN.md section 4), drawn joint by joint, rule by rule, as in Rust.
+            # theta_c_i = omega_ii c_u,i (docs/design.md section 4), drawn joint by joint, rule by rule, as in Rust.
             theta_c[i, j] = omega[i, i, j] * rng.uniform(-50.0, 50.0)
     controller.set_parameters(theta_c=theta_c, theta_a=np.zeros((2, m)), omega=omega)
     controller.freeze(frozen)

@@ -1,4 +1,4 @@
-//! The deadzone adaptation law (34)-(39) with projection onto the parameter box M (DESIGN.md §4).
+//! The deadzone adaptation law (34)-(39) with projection onto the parameter box M (docs/design.md §4).
 //!
 //! ```text
 //! θ̇_i = R_i⁻¹ w_i σ_i,   σ_i = bᵀ P_i e_i,   w_i = (−a_i, s_i, a_i u_1, …, a_i u_n)        (34)

@@ -1,13 +1,13 @@
-//! The fuzzy system with two-stage rule credit assignment, FS-RCA (§3, §4.1; DESIGN.md §2), as a standalone
+//! The fuzzy system with two-stage rule credit assignment, FS-RCA (§3, §4.1; docs/design.md §2), as a standalone
 //! multi-input single-output system.
 //!
 //! Rule `j` of a [`GridRuleBase`] fires with the strength `A^j(s)` (product T-norm after a singleton fuzzifier,
 //! A2, A4). Its consequent is an LR set with centre `c^j` and spreads `a_L^j`, `a_R^j`, reshaped by the stage-I
-//! credit `β^j` (DESIGN.md §2, the lost (22)); the LMOM implication (15)-(16) turns it into a singleton at `c̃^j`,
+//! credit `β^j` (docs/design.md §2, the lost (22)); the LMOM implication (15)-(16) turns it into a singleton at `c̃^j`,
 //! and the stage-II credit `ω^j` weighs the rule's recommendation (7).
 //!
 //! ```text
-//! B̃^j(u) = L((c^j − u) / (β^j a_L^j))   for u ≤ c^j                                   (22), DESIGN.md §2
+//! B̃^j(u) = L((c^j − u) / (β^j a_L^j))   for u ≤ c^j                                   (22), docs/design.md §2
 //!          R((u − c^j) / (β^j a_R^j))   for u > c^j
 //! c̃^j    = midpoint of {u : B̃^j(u) ≥ A^j} = c^j − β^j a_LR^j L⁻¹(A^j),  a_LR = (a_L − a_R)/2   (15)-(16), (23)
 //! ```
@@ -300,7 +300,7 @@ where
         }
     }
 
-    /// The stage-I reshaped consequent `B̃^j(u)` of rule `rule` (DESIGN.md §2, the lost (22)); `None` if
+    /// The stage-I reshaped consequent `B̃^j(u)` of rule `rule` (docs/design.md §2, the lost (22)); `None` if
     /// `rule ≥ m`.
     ///
     /// ```text
@@ -499,7 +499,7 @@ struct Consequent<T> {
 }
 
 impl<T: Real> Consequent<T> {
-    /// `B̃(u)`, (22) as decided in DESIGN.md §2.
+    /// `B̃(u)`, (22) as decided in docs/design.md §2.
     #[inline]
     fn degree(&self, shape: Shape<T>, u: T) -> T {
         if u <= self.centre {

@@ -123,7 +123,7 @@ impl<T: Real> Shape<T> {
         }
     }
 
-    /// The spread regressor `A · L⁻¹(A)` of DESIGN.md §3 in a form that stays finite as `A → 0`.
+    /// The spread regressor `A · L⁻¹(A)` of docs/design.md §3 in a form that stays finite as `A → 0`.
     ///
     /// ```text
     /// TYPE III:  A (1/A − 1)^(1/b) = A^(1 − 1/b) (1 − A)^(1/b);   b = 2: sqrt(A (1 − A))

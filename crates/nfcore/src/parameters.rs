@@ -8,7 +8,7 @@ use crate::dims::dim;
 use crate::error::{Result, all_finite, same_size};
 use crate::real::Real;
 
-/// The adapted parameters of all `N` subsystems with `M` rules each (DESIGN.md §3).
+/// The adapted parameters of all `N` subsystems with `M` rules each (docs/design.md §3).
 ///
 /// ```text
 /// f̂_i(x)  = θc_i · a_i(x) − θa_i · s_i(x)        θc = ω c_u (the paper's ω^j c^j),  θa = a_LR

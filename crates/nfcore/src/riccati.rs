@@ -1,5 +1,5 @@
 //! The Riccati design (35): the weight `P` of the Lyapunov function `V = ½ eᵀP e` and of the adaptation error
-//! `σ = bᵀP e` (34), DESIGN.md §4.
+//! `σ = bᵀP e` (34), docs/design.md §4.
 //!
 //! ```text
 //! Aᵀ P + P A + ρ⁻² P b bᵀ P + Q = 0                                       (35)
@@ -70,7 +70,7 @@ where
     pub iterations: usize,
 }
 
-/// The companion matrix `A_i` of the error dynamics (24), (40), DESIGN.md §4.
+/// The companion matrix `A_i` of the error dynamics (24), (40), docs/design.md §4.
 ///
 /// ```text
 /// s^p + α_p s^(p−1) + … + α_2 s + α_1          (α_1 multiplies the position error)
@@ -627,7 +627,7 @@ mod tests {
 
     #[test]
     fn paper_designs_with_rho_one_half() {
-        // DESIGN.md §4; numbers also from scipy's solve_continuous_are with r = −ρ².
+        // docs/design.md §4; numbers also from scipy's solve_continuous_are with r = −ρ².
         let cases = [
             (
                 PENDULUM,
@@ -652,7 +652,7 @@ mod tests {
             assert_eq!(p, &p.transpose());
             assert!(solution.iterations >= 2 && solution.iterations < MAX_NEWTON_STEPS);
         }
-        // The digits printed in DESIGN.md, to half a unit of the last one.
+        // The digits printed in docs/design.md §4, to half a unit of the last one.
         let printed = [
             (PENDULUM, [(56.78, 0.005), (0.5635, 0.000_05), (0.0557, 0.000_05)]),
             (ROBOT, [(11.03, 0.005), (0.0501, 0.000_05), (0.0779, 0.000_05)]),

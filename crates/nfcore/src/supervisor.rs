@@ -1,4 +1,4 @@
-//! The nonsingularity supervisor (§4.2, DESIGN.md §3): keeps the estimated decoupling matrix Ĝ invertible, with a
+//! The nonsingularity supervisor (§4.2, docs/design.md §3): keeps the estimated decoupling matrix Ĝ invertible, with a
 //! margin, before (32) is solved.
 //!
 //! ```text

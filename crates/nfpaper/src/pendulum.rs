@@ -1,15 +1,15 @@
-//! The inverted pendulum experiment of §7 (Fig. 10), with the values of DESIGN.md §5 where the paper's are
+//! The inverted pendulum experiment of §7 (Fig. 10), with the values of docs/design.md §5 where the paper's are
 //! missing or infeasible.
 //!
 //! | setting | value | source |
 //! |---|---|---|
-//! | rule base | 5 TYPE III (b = 2) labels per state, centres {−π/6, −π/12, 0, π/12, π/6}, spread π/12: 25 rules | Fig. 9 lost; DESIGN.md §5 |
+//! | rule base | 5 TYPE III (b = 2) labels per state, centres {−π/6, −π/12, 0, π/12, π/6}, spread π/12: 25 rules | Fig. 9 lost; docs/design.md §5 |
 //! | α | (10, 100) | §7 |
 //! | Q, ρ | 10 I, 0.5 | §7 gives ρ = 0.02, infeasible (γ* = 0.316) |
 //! | R | blockdiag(0.02 I, 0.01 I, 1.0 I): gains 50, 100, 1 | §7 |
 //! | M, ε* | abs(θc) ≤ 15, abs(θa) ≤ 6, abs(ω) ≤ 2; 0.05 | §7 |
 //! | initial | c_u uniform in [−12, 12], a_L = a_R = 2 (a_LR = 0), ω = 1, θc = ω c_u | §7 |
-//! | d_0, δ | 0.005, 0.1 | DESIGN.md §5 |
+//! | d_0, δ | 0.005, 0.1 | docs/design.md §5 |
 
 use nalgebra::{Const, SMatrix, U1, U2, Vector1};
 use nfcore::riccati::subsystem_solutions;

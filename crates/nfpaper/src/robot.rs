@@ -1,4 +1,4 @@
-//! The two-link robot experiment of §7 (Fig. 12), with the values of DESIGN.md §5 where the paper's are
+//! The two-link robot experiment of §7 (Fig. 12), with the values of docs/design.md §5 where the paper's are
 //! missing or infeasible.
 //!
 //! | setting | value | source |
@@ -7,9 +7,9 @@
 //! | α_i | (100, 65) | §7 |
 //! | Q_i, ρ | 10 I, 0.5 | §7 gives ρ = 0.01, infeasible (γ* = 0.0489) |
 //! | R_1, R_2 | blockdiag(0.005 I, 3000 I, 2000 I), blockdiag(0.005 I, 2000 I, 3000 I) | §7 |
-//! | M, ε* | abs(θc) ≤ 100, abs(ω) ≤ 2, a_LR fixed at 0; 0.05 | §7, DESIGN.md §5 |
+//! | M, ε* | abs(θc) ≤ 100, abs(ω) ≤ 2, a_LR fixed at 0; 0.05 | §7, docs/design.md §5 |
 //! | initial | c_u uniform in (−50, 50); ω by minimum-norm least squares against the nominal G0 at 32 points over one 8 s period of (60); θc = ω_ii c_u | §6.2, §7 |
-//! | d_0, δ | 0.01 (and 0.5 for Fig. 12's second run), 0.02 | DESIGN.md §5 |
+//! | d_0, δ | 0.01 (and 0.5 for Fig. 12's second run), 0.02 | docs/design.md §5 |
 
 use nalgebra::{Const, Matrix2, SMatrix, U2, U4, Vector2};
 use nfcore::riccati::subsystem_solutions;

@@ -10,7 +10,7 @@
 //! - [`robot`]: the two-link planar robot (58)-(60).
 //!
 //! Everything is generic over the scalar (`nfcore::Real`: `f32` or `f64`), uses fixed-size nalgebra vectors and
-//! never allocates or panics. Parameters follow DESIGN.md §5 where the paper is silent or misprinted.
+//! never allocates or panics. Parameters follow docs/design.md §5 where the paper is silent or misprinted.
 //!
 //! ```
 //! use nfplants::{InvertedPendulum, Reference, rk4_step};

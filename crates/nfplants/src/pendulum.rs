@@ -11,7 +11,7 @@
 //! y = x1 = θ (rad, from upright),  x2 = θ̇ (rad/s),  u = force on the cart (N),  v = 0.5 sin t (rad/s²)
 //! ```
 //!
-//! The paper gives no masses; DESIGN.md §5 takes the standard g = 9.8 m/s², m_c = 1 kg, m = 0.1 kg and the
+//! The paper gives no masses; docs/design.md §5 takes the standard g = 9.8 m/s², m_c = 1 kg, m = 0.1 kg and the
 //! half-length l = 0.5 m. The denominator is at least l/3 > 0 for every angle, so the model has no singularity;
 //! the gain g(x) vanishes with the pole horizontal (|x1| = π/2), where the cart cannot act on it.
 
@@ -24,7 +24,7 @@ use crate::reference::{Sinusoid, Sinusoids};
 
 /// The inverted pendulum (57), state `x = (θ, θ̇)`, input the force `u` on the cart.
 ///
-/// `Default` is the paper's setup (DESIGN.md §5).
+/// `Default` is the paper's setup (docs/design.md §5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InvertedPendulum<T> {
     /// Gravitational acceleration `g` in m/s² (`≥ 0`).
@@ -124,7 +124,7 @@ mod tests {
     use nfcore::Error;
     use proptest::prelude::*;
 
-    /// (57) typed in again from the paper with the DESIGN.md §5 constants, independently of the implementation.
+    /// (57) typed in again from the paper with the docs/design.md §5 constants, independently of the implementation.
     fn transcription(t: f64, x1: f64, x2: f64, u: f64) -> [f64; 2] {
         let (g, mc, m, l) = (9.8, 1.0, 0.1, 0.5);
         let den = l * (4.0 / 3.0 - m * x1.cos().powi(2) / (mc + m));

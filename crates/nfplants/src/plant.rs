@@ -7,7 +7,7 @@
 //! ```
 //!
 //! `f`, `G` and `v` are unknown to the controller; they are exposed here for the baselines that assume them
-//! known, for the least-squares initialisation's nominal `G0` (DESIGN.md §4) and for tests.
+//! known, for the least-squares initialisation's nominal `G0` (docs/design.md §4) and for tests.
 
 use nalgebra::{SMatrix, SVector};
 use nfcore::Real;

@@ -8,10 +8,10 @@
 //! M12 = M21 = m2 r2² + m2 r1 r2 c2
 //! M22 = m2 r2² + J2
 //!
-//! h1 = −m2 r1 r2 s2 (2 q̇1 q̇2 + q̇2²)            (DESIGN.md §5: the printed vector is a typesetting error)
+//! h1 = −m2 r1 r2 s2 (2 q̇1 q̇2 + q̇2²)            (docs/design.md §5: the printed vector is a typesetting error)
 //! h2 =  m2 r1 r2 s2 q̇1²
 //!
-//! τ_g1 = ((m1 + m2) a1 c1 + m2 a2 c12) g      (DESIGN.md §5: the printed c2 is c1)
+//! τ_g1 = ((m1 + m2) a1 c1 + m2 a2 c12) g      (docs/design.md §5: the printed c2 is c1)
 //! τ_g2 = m2 a2 c12 g                          a_i = l_i as printed, or r_i ([`GravityArm`])
 //!
 //! d1 = 2.0 sin q̇1 + 2.5 sin q̇2 + 0.5 sin t                                                  (59)
@@ -30,7 +30,7 @@
 //! plus rotor inertias J1 (turning with q1) and J2 (turning with q2); `h` above is what the Euler-Lagrange
 //! equations give for it, and with `u = 0`, `d = 0` the energy `½ q̇ᵀ M q̇ + V(q)` is conserved.
 //!
-//! The friction terms of (59) are `+k sin q̇`: they feed energy in (negative damping). DESIGN.md §5 keeps them.
+//! The friction terms of (59) are `+k sin q̇`: they feed energy in (negative damping). docs/design.md §5 keeps them.
 
 use nalgebra::{Matrix2, Vector2, Vector4};
 use nfcore::{Real, Result};
@@ -45,7 +45,7 @@ use crate::reference::{Sinusoid, Sinusoids};
 /// tell them apart; they differ by a factor `l_i / r_i = 2` in the gravity torque.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum GravityArm {
-    /// `a_i = l_i`, as printed in (58) and as DESIGN.md §5 decides: the textbook formula for masses at the link
+    /// `a_i = l_i`, as printed in (58) and as docs/design.md §5 decides: the textbook formula for masses at the link
     /// ends. The reproductions of the paper use this.
     #[default]
     LinkLength,
@@ -223,7 +223,7 @@ impl<T: Real> TwoLinkRobot<T> {
         Matrix2::new(m22, -m12, -m12, m11) / det
     }
 
-    /// The Coriolis and centrifugal torques `h(q, q̇)` (DESIGN.md §5).
+    /// The Coriolis and centrifugal torques `h(q, q̇)` (docs/design.md §5).
     pub fn coriolis(&self, q: &Vector2<T>, dq: &Vector2<T>) -> Vector2<T> {
         let b = self.m2 * self.r1 * self.r2 * q.y.sin();
         let (dq1, dq2) = (dq.x, dq.y);
@@ -238,7 +238,7 @@ impl<T: Real> TwoLinkRobot<T> {
         }
     }
 
-    /// The gravity torques `τ_g(q) = ∂V/∂q` (DESIGN.md §5).
+    /// The gravity torques `τ_g(q) = ∂V/∂q` (docs/design.md §5).
     pub fn gravity(&self, q: &Vector2<T>) -> Vector2<T> {
         let (a1, a2) = self.gravity_arms();
         let outer = self.m2 * a2 * (q.x + q.y).cos() * self.g;
@@ -368,7 +368,7 @@ mod tests {
     #[test]
     fn the_printed_coriolis_vector_violates_the_power_balance() {
         // (58) as printed: h = (−b q̇1 (q̇1 + q̇2), b q̇2²). With u = d = 0 and no gravity, dE/dt = −q̇ᵀ(h − ½ Ṁ q̇)
-        // must vanish; it does for the corrected h and not for the printed one, which is why DESIGN.md §5
+        // must vanish; it does for the corrected h and not for the printed one, which is why docs/design.md §5
         // replaces it.
         let plant = TwoLinkRobot::<f64>::default();
         let (q, dq) = (Vector2::new(0.3_f64, 0.9), Vector2::new(1.0_f64, -2.0));

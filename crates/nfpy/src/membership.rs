@@ -151,7 +151,7 @@ impl Shape {
         map_real(level, "level", |a| self.0.inverse(a))
     }
 
-    /// The spread regressor ``A L^-1(A)`` (DESIGN.md section 3), finite as ``A -> 0``.
+    /// The spread regressor ``A L^-1(A)`` (docs/design.md section 3), finite as ``A -> 0``.
     ///
     /// Parameters
     /// ----------
