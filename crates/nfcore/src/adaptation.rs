@@ -22,7 +22,7 @@ use nalgebra::{DefaultAllocator, Dim, DimMul, OVector};
 
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
-use crate::error::{Result, finite, positive};
+use crate::error::{Error, Result, finite, positive};
 use crate::estimate::{centre_gain, layer_column, strength_column};
 use crate::parameters::Parameters;
 use crate::real::Real;
@@ -120,10 +120,16 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
     let depth = if depth < T::one() { depth } else { T::one() };
     let rate = if outward { rate * (T::one() - depth) } else { rate };
     let next = value + dt * rate;
-    // `clamp` as two selects (the same result, NaN included).
-    let low = if next < -limit { -limit } else { next };
-    *theta = if low > limit { limit } else { low };
+    *theta = clamp_to_box(next, limit);
     outward | (next.abs() > limit)
+}
+
+/// `value` clamped to `[−limit, limit]` as two selects (which vectorise), written so that NaN lands on `−limit`:
+/// whatever reaches it, a parameter leaves the update inside the widened box.
+#[inline(always)]
+fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
+    let low = if value >= -limit { value } else { -limit };
+    if low <= limit { low } else { limit }
 }
 
 /// [`step_componentwise`] for every component of `values` with the matching rate of `rates`; returns how many
@@ -181,13 +187,20 @@ where
 /// with `w_i = (−a_i, s_i, a_i u_1, …, a_i u_n)`, projected by the design's [`Projection`], and in the symmetric
 /// variant (39) the mean of the rates of ω_ij and ω_ji written to both. `radial` is the workspace of the radial
 /// factors. Returns the number of components the projection acted on.
+///
+/// Atomic: every rate constant (`R⁻¹ σ_i`, `R⁻¹ u_j σ_i`) and radial factor is checked before the first write,
+/// against a quarter of the scalar's range, so that no rate, radial correction or symmetric sum can overflow and
+/// no `∞ · 0` can arise from a rule that does not fire.
+///
+/// # Errors
+/// [`crate::Error::Overflow`] naming the rate, with the parameters unchanged.
 pub(crate) fn update<T, N, P, K, L, M>(
     design: &Design<T, N, P, K, L, M>,
     theta: &mut Parameters<T, N, M>,
     signals: &Signals<'_, T, N>,
     radial: &mut OVector<T, N>,
     dt: T,
-) -> usize
+) -> Result<usize>
 where
     T: Real,
     N: DimMul<N>,
@@ -207,9 +220,17 @@ where
     let (strengths, spreads) = (signals.strengths, signals.spreads);
     let mut projected = 0;
 
+    check_rates(d, signals)?;
     if is_radial {
-        projected += radial_factors(d, theta, signals, radial);
+        projected += radial_factors(d, theta, signals, radial)?;
     }
+    // Radial steps are clamped to the widened box too (the continuous-time projection keeps θ near M; a
+    // discrete step can overshoot).
+    let (limit_c, limit_a, limit_w) = (
+        b.centres + b.boundary_layer,
+        b.spreads + b.boundary_layer,
+        b.credits + b.boundary_layer,
+    );
 
     // θc and θa, column by column over slices (no per-entry index checks, so the loops vectorise).
     let layer = b.boundary_layer;
@@ -232,7 +253,7 @@ where
         if is_radial {
             for (value, &aj) in values.iter_mut().zip(a) {
                 let rate = gain_c * aj * sigma;
-                *value += dt * (rate - factor * *value);
+                projected += radial_step(value, rate - factor * *value, limit_c, dt);
             }
         } else {
             let k = gain_c * sigma;
@@ -244,7 +265,7 @@ where
             if is_radial {
                 for (value, &sj) in spread_values.iter_mut().zip(s) {
                     let rate = gain_a * sj * sigma;
-                    *value += dt * (rate - factor * *value);
+                    projected += radial_step(value, rate - factor * *value, limit_a, dt);
                 }
             } else {
                 let k = gain_a * sigma;
@@ -272,7 +293,7 @@ where
                 if is_radial {
                     for (value, &a) in values.iter_mut().zip(a_i) {
                         let rate = g_ij * a * u_j * s_i - f_i * *value;
-                        *value += dt * rate;
+                        projected += radial_step(value, rate, limit_w, dt);
                     }
                 } else {
                     let k = g_ij * u_j * s_i;
@@ -294,7 +315,7 @@ where
             if is_radial {
                 for (((value, &other), &a), &aj) in values.iter_mut().zip(mirror.iter()).zip(a_i).zip(a_j) {
                     let rate = ((g_ij * a * u_j * s_i - f_i * *value) + (g_ji * aj * u_i * s_j - f_j * other)) * half;
-                    *value += dt * rate;
+                    projected += radial_step(value, rate, limit_w, dt);
                 }
             } else {
                 let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
@@ -306,17 +327,66 @@ where
             }
         }
     }
-    projected
+    Ok(projected)
+}
+
+/// One Euler step of a radially projected component, clamped to the widened box; 1 if the clamp acted.
+#[inline(always)]
+fn radial_step<T: Real>(value: &mut T, rate: T, limit: T, dt: T) -> usize {
+    let next = *value + dt * rate;
+    *value = clamp_to_box(next, limit);
+    usize::from(!next.is_finite() || next.abs() > limit)
+}
+
+/// A quarter of the scalar's range: the ceiling on every rate constant, so that a rate (at most the constant),
+/// a radial correction (at most as large again) and the symmetric variant's sum of two stay finite.
+fn rate_ceiling<T: Real>() -> T {
+    T::max_value().unwrap_or_else(T::one) * T::lit(0.25)
+}
+
+/// Checks every rate constant of (34) against [`rate_ceiling`] before anything is written.
+fn check_rates<T, N, P, K, L, M>(d: &Design<T, N, P, K, L, M>, signals: &Signals<'_, T, N>) -> Result<()>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let ceiling = rate_ceiling::<T>();
+    let within = |k: T| k.abs() <= ceiling;
+    let gains = &d.gains;
+    for (i, &sigma) in signals.sigma.iter().enumerate() {
+        let (gain_c, gain_a) = (gains.centres.get(i).copied(), gains.spreads.get(i).copied());
+        if !within(centre_gain(gain_c.unwrap_or_else(T::zero)) * sigma) {
+            return Err(Error::Overflow("adaptation rate of theta_c (gain * sigma of (34))"));
+        }
+        if d.adapt_spreads && !within(gain_a.unwrap_or_else(T::zero) * sigma) {
+            return Err(Error::Overflow("adaptation rate of theta_a (gain * sigma of (34))"));
+        }
+        for (j, &u) in signals.u.iter().enumerate() {
+            let gain = gains.credits.get((i, j)).copied().unwrap_or_else(T::zero);
+            if !within(gain * u * sigma) {
+                return Err(Error::Overflow("adaptation rate of omega (gain * u * sigma of (34))"));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The radial factors `d_M θ_iᵀ θ̇_i / |θ_i|²` of (36)-(37) of every subsystem into `radial`; returns how many
 /// subsystems are projected.
+///
+/// # Errors
+/// [`crate::Error::Overflow`] for a factor whose correction `factor · θ` could overflow.
 fn radial_factors<T, N, P, K, L, M>(
     d: &Design<T, N, P, K, L, M>,
     theta: &Parameters<T, N, M>,
     signals: &Signals<'_, T, N>,
     radial: &mut OVector<T, N>,
-) -> usize
+) -> Result<usize>
 where
     T: Real,
     N: DimMul<N>,
@@ -327,6 +397,8 @@ where
     DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
 {
     let (n, m, b, gains) = (d.subsystems(), d.rules(), d.bounds, &d.gains);
+    let largest = b.centres.max(b.spreads).max(b.credits) + b.boundary_layer;
+    let ceiling = rate_ceiling::<T>();
     let mut projected = 0;
     for i in 0..n {
         let column = strength_column(d.shared, i);
@@ -354,10 +426,14 @@ where
                 add(theta.omega[(k, i * n + j)], rate, b.credits);
             }
         }
-        radial[i] = radial_factor(dot, norm, excess.sqrt(), b.boundary_layer);
-        projected += usize::from(radial[i] > T::zero());
+        let factor = radial_factor(dot, norm, excess.sqrt(), b.boundary_layer);
+        if !factor.is_finite() || factor.abs() * largest > ceiling {
+            return Err(Error::Overflow("radial projection factor of (37)"));
+        }
+        radial[i] = factor;
+        projected += usize::from(factor > T::zero());
     }
-    projected
+    Ok(projected)
 }
 
 #[cfg(test)]

@@ -22,6 +22,7 @@ use crate::fsrca::lmom_location;
 use crate::linalg::solve_in_place;
 use crate::parameters::Parameters;
 use crate::real::Real;
+use crate::step_options::{Hold, Saturation, StepOptions, check_limits, limit};
 use crate::supervisor::Intervention;
 
 /// The reference of one step: `y_d` and its derivatives up to order `p`, per subsystem.
@@ -61,6 +62,11 @@ where
     pub supervisor: Intervention<T>,
     /// `V = ½ Σ e_iᵀ P_i e_i`, the error part of the Lyapunov function (45)-(46).
     pub lyapunov: T,
+    /// How many inputs were at their limit (see [`StepOptions::input_limits`]); 0 without limits.
+    pub saturated: usize,
+    /// Whether the step had a measurement; `false` for a held control ([`Controller::missing_step`]), whose
+    /// `sigma` and `lyapunov` are those of the last measured step.
+    pub measured: bool,
 }
 
 /// Running totals since construction or the last [`Controller::reset_counters`].
@@ -76,6 +82,10 @@ pub struct Counters {
     pub supervisor_interventions: u64,
     /// Parameter components the projection acted on, summed over steps.
     pub projections: u64,
+    /// Steps with at least one input at its limit ([`StepOptions::input_limits`]).
+    pub saturated: u64,
+    /// Steps without a measurement, whose control was held ([`Controller::missing_step`]).
+    pub missing: u64,
 }
 
 /// The adaptive neuro-fuzzy controller: a [`Design`] and the [`Parameters`] it learns, with preallocated buffers.
@@ -96,8 +106,17 @@ where
     counters: Counters,
     /// θa or its adaptation is nonzero: the spread regressor s_i must be computed.
     spreads_active: bool,
-    /// Layer 2: column i holds a_i (only column 0 when the rule base is shared).
-    strengths: OMatrix<T, M, N>,
+    // What a caller can read between steps (the last step's outcome), changed only when a step succeeds: the
+    // firing strengths are double-buffered (a step writes `strengths[!live]` and flips `live` on success), the
+    // control, σ and V are copied from the working buffers.
+    /// Layer 2: column i holds a_i (only column 0 when the rule base is shared); `strengths[live]` is the last
+    /// step's, the other one the working buffer.
+    strengths: [OMatrix<T, M, N>; 2],
+    live: bool,
+    u: OVector<T, N>,
+    sigma: OVector<T, N>,
+    lyapunov: T,
+    // Working buffers of one step.
     /// The spread regressors s_i, laid out like `strengths`.
     spread_regressors: OMatrix<T, M, N>,
     error: OMatrix<T, P, N>,
@@ -107,8 +126,12 @@ where
     scratch: OMatrix<T, N, N>,
     vectors: OMatrix<T, N, N>,
     rhs: OVector<T, N>,
-    u: OVector<T, N>,
-    sigma: OVector<T, N>,
+    next_u: OVector<T, N>,
+    next_sigma: OVector<T, N>,
+    /// σ as the update sees it: 0 for a paused subsystem.
+    adapt_sigma: OVector<T, N>,
+    /// 1 for an input at its limit, else 0.
+    saturated: OVector<T, N>,
     radial: OVector<T, N>,
 }
 
@@ -135,7 +158,13 @@ where
             frozen: false,
             counters: Counters::default(),
             spreads_active: design.adapt_spreads,
-            strengths: OMatrix::zeros_generic(m, n),
+            strengths: [OMatrix::zeros_generic(m, n), OMatrix::zeros_generic(m, n)],
+            live: false,
+            lyapunov: T::zero(),
+            next_u: OVector::zeros_generic(n, nalgebra::U1),
+            next_sigma: OVector::zeros_generic(n, nalgebra::U1),
+            adapt_sigma: OVector::zeros_generic(n, nalgebra::U1),
+            saturated: OVector::zeros_generic(n, nalgebra::U1),
             spread_regressors: OMatrix::zeros_generic(m, n),
             error: OMatrix::zeros_generic(p, n),
             pe: OVector::zeros_generic(p, nalgebra::U1),
@@ -226,7 +255,7 @@ where
             return None;
         }
         let m = self.design.rules();
-        self.strengths.as_slice().get(column * m..(column + 1) * m)
+        self.live_strengths().as_slice().get(column * m..(column + 1) * m)
     }
 
     /// The implication locations `c̃_i^j` of the last step (layer 3 of §4.2), written to `out` (length m):
@@ -273,27 +302,60 @@ where
     /// One control step: measures the state `x` (column `i` is `x_i = (y_i, …, y_i^(p−1))`), tracks
     /// `reference`, and adapts over the control period `dt`.
     ///
-    /// Allocates nothing and never panics.
+    /// Total and atomic: an `Ok` report is finite and leaves every parameter inside M widened by ε*; an error
+    /// leaves the parameters, the counters and everything [`Self::control`], [`Self::strengths`] and
+    /// [`Self::implication_locations`] read exactly as before. Allocates nothing and never panics.
     ///
     /// # Errors
     /// [`Error::NonFinite`] for NaN or infinity in `x`, `reference` or `dt`, [`Error::NonPositive`] for
-    /// `dt ≤ 0`, [`Error::Dimension`] for runtime sizes that differ from the design's, [`Error::Singular`] if Ĝ
-    /// could not be solved. On error no parameter or counter changes.
+    /// `dt ≤ 0`, [`Error::Dimension`] for runtime sizes that differ from the design's, [`Error::Overflow`]
+    /// naming the quantity (e, r, f̂, Ĝ, u, σ, V or an adaptation rate) when finite inputs are too large for the
+    /// scalar type, [`Error::Singular`] if Ĝ could not be solved.
     pub fn step(
         &mut self,
         x: &OMatrix<T, P, N>,
         reference: &Reference<T, P, N>,
         dt: T,
     ) -> Result<StepReport<'_, T, N>> {
+        self.step_with(x, reference, dt, &StepOptions::default())
+    }
+
+    /// [`Self::step`] with the extensions of [`StepOptions`]: input limits (the returned `u` is limited, the
+    /// regressor uses the limited input, and saturated channels adapt by the [`crate::Saturation`] policy) and a
+    /// missing measurement (a NaN in `x` holds the control, as [`Self::missing_step`]).
+    ///
+    /// # Errors
+    /// As [`Self::step`]; [`Error::Dimension`] or [`Error::OutOfRange`] for input limits that are not one
+    /// positive value per subsystem.
+    pub fn step_with(
+        &mut self,
+        x: &OMatrix<T, P, N>,
+        reference: &Reference<T, P, N>,
+        dt: T,
+        options: &StepOptions<'_, T, N>,
+    ) -> Result<StepReport<'_, T, N>> {
+        if let Some(limits) = options.input_limits {
+            check_limits(limits.as_slice(), self.design.subsystems())?;
+        }
+        if let Some(hold) = options.on_missing
+            && x.iter().any(|v| v.partial_cmp(v).is_none())
+        {
+            self.check_sizes(x, reference)?;
+            return Ok(self.missing_step(hold));
+        }
         self.check_inputs(x, reference)?;
         positive("dt", dt)?;
         let supervisor = self.control_law(x, reference, true)?;
+        let saturated = match options.input_limits {
+            Some(limits) => limit(&mut self.next_u, limits, &mut self.saturated),
+            None => 0,
+        };
         let d = &self.design;
 
         // σ_i = bᵀ P_i e_i (the last row of P_i) and V = ½ Σ e_iᵀ P_i e_i.
         let mut lyapunov = T::zero();
         for ((sigma, e), pm) in self
-            .sigma
+            .next_sigma
             .iter_mut()
             .zip(self.error.column_iter())
             .zip(d.riccati.iter())
@@ -303,26 +365,54 @@ where
             *sigma = self.pe.as_slice().last().copied().unwrap_or_else(T::zero);
             lyapunov += e.dot(&self.pe) * T::lit(0.5);
         }
-        let in_deadzone = d.deadzone.holds(self.sigma.iter());
-        let adapted = !in_deadzone && !self.frozen;
+        if !self.next_sigma.iter().all(|s| s.is_finite()) {
+            return Err(Error::Overflow("sigma = b^T P e"));
+        }
+        if !lyapunov.is_finite() {
+            return Err(Error::Overflow("Lyapunov function V = 1/2 e^T P e"));
+        }
+        let in_deadzone = d.deadzone.holds(self.next_sigma.iter());
+        // A paused subsystem adapts with σ_i = 0; with every one paused nothing changes.
+        let pause = saturated > 0 && options.saturation == Saturation::PauseChannel;
+        let pause_all =
+            saturated > 0 && (options.saturation == Saturation::PauseAll || (pause && saturated == d.subsystems()));
+        let adapted = !in_deadzone && !self.frozen && !pause_all;
         let projected = if adapted {
-            let signals = Signals {
-                strengths: self.strengths.as_slice(),
-                spreads: self.spread_regressors.as_slice(),
-                u: &self.u,
-                sigma: &self.sigma,
+            let sigma = if pause {
+                for ((out, &s), &mark) in self
+                    .adapt_sigma
+                    .iter_mut()
+                    .zip(self.next_sigma.iter())
+                    .zip(self.saturated.iter())
+                {
+                    *out = if mark > T::zero() { T::zero() } else { s };
+                }
+                &self.adapt_sigma
+            } else {
+                &self.next_sigma
             };
-            adaptation::update(&self.design, &mut self.parameters, &signals, &mut self.radial, dt)
+            let signals = Signals {
+                strengths: working(&self.strengths, self.live).as_slice(),
+                spreads: self.spread_regressors.as_slice(),
+                u: &self.next_u,
+                sigma,
+            };
+            adaptation::update(&self.design, &mut self.parameters, &signals, &mut self.radial, dt)?
         } else {
             0
         };
 
+        // Nothing can fail from here: commit.
+        self.commit();
+        self.sigma.copy_from(&self.next_sigma);
+        self.lyapunov = lyapunov;
         let c = &mut self.counters;
         c.steps += 1;
         c.adaptations += u64::from(adapted);
         c.deadzone += u64::from(in_deadzone);
         c.supervisor_interventions += u64::from(supervisor.intervened());
         c.projections += projected as u64;
+        c.saturated += u64::from(saturated > 0);
         Ok(StepReport {
             u: &self.u,
             sigma: &self.sigma,
@@ -331,20 +421,68 @@ where
             projected,
             supervisor,
             lyapunov,
+            saturated,
+            measured: true,
         })
+    }
+
+    /// A control period without a measurement (a sensor dropout): the control is held by `hold`, nothing adapts,
+    /// and the period is counted in [`Counters::missing`] (and [`Counters::steps`]). The next measured step
+    /// resumes from the parameters as they were. Never fails.
+    pub fn missing_step(&mut self, hold: Hold) -> StepReport<'_, T, N> {
+        if hold == Hold::Zero {
+            self.u.fill(T::zero());
+        }
+        self.counters.steps += 1;
+        self.counters.missing += 1;
+        StepReport {
+            u: &self.u,
+            sigma: &self.sigma,
+            in_deadzone: false,
+            adapted: false,
+            projected: 0,
+            supervisor: Intervention {
+                raised: 0,
+                coupling_scale: T::one(),
+            },
+            lyapunov: self.lyapunov,
+            saturated: 0,
+            measured: false,
+        }
     }
 
     /// The control `u` for `x` and `reference` with the current parameters, without adapting or counting.
     ///
     /// # Errors
-    /// As [`Self::step`].
+    /// As [`Self::step`]; on error nothing a caller can read changes.
     pub fn evaluate(&mut self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<&OVector<T, N>> {
         self.check_inputs(x, reference)?;
         self.control_law(x, reference, true)?;
+        self.commit();
         Ok(&self.u)
     }
 
+    /// Makes the working firing strengths and control the last step's.
+    fn commit(&mut self) {
+        self.live = !self.live;
+        self.u.copy_from(&self.next_u);
+    }
+
+    /// The firing strengths of the last successful step.
+    fn live_strengths(&self) -> &OMatrix<T, M, N> {
+        let [first, second] = &self.strengths;
+        if self.live { second } else { first }
+    }
+
     fn check_inputs(&self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<()> {
+        self.check_sizes(x, reference)?;
+        all_finite("x", x.iter())?;
+        all_finite("reference trajectory", reference.trajectory.iter())?;
+        all_finite("reference feedforward", reference.feedforward.iter())?;
+        Ok(())
+    }
+
+    fn check_sizes(&self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<()> {
         let (n, p) = (self.design.subsystems(), self.design.order());
         same_size("x (rows: order p)", p, x.nrows())?;
         same_size("x (columns: subsystems n)", n, x.ncols())?;
@@ -355,14 +493,14 @@ where
             reference.trajectory.ncols(),
         )?;
         same_size("reference feedforward (subsystems n)", n, reference.feedforward.len())?;
-        all_finite("x", x.iter())?;
-        all_finite("reference trajectory", reference.trajectory.iter())?;
-        all_finite("reference feedforward", reference.feedforward.iter())?;
         Ok(())
     }
 
     /// Layers 1-4: e, a_i, s_i, f̂, Ĝ, the supervisor (unless `supervise` is false) and u = Ĝ⁻¹(f̂ + r) (32),
-    /// into the buffers.
+    /// into the working buffers (`next_u` for u).
+    ///
+    /// # Errors
+    /// [`Error::Overflow`] naming e, r, f̂, Ĝ or u when a finite input overflows; [`Error::Singular`].
     fn control_law(
         &mut self,
         x: &OMatrix<T, P, N>,
@@ -375,6 +513,10 @@ where
         let n = d.subsystems();
         self.error.copy_from(x);
         self.error -= &reference.trajectory;
+        if !self.error.iter().all(|v| v.is_finite()) {
+            return Err(Error::Overflow("tracking error e = x - reference trajectory"));
+        }
+        let strengths = working_mut(&mut self.strengths, self.live);
 
         let state = x.as_slice();
         for (i, rb) in d.rule_bases.iter().enumerate() {
@@ -382,7 +524,7 @@ where
                 break;
             }
             let range = i * m..(i + 1) * m;
-            if let Some(a) = self.strengths.as_mut_slice().get_mut(range.clone()) {
+            if let Some(a) = strengths.as_mut_slice().get_mut(range.clone()) {
                 rb.tensor_product(state, a);
                 if self.spreads_active
                     && let Some(s) = self.spread_regressors.as_mut_slice().get_mut(range)
@@ -394,7 +536,7 @@ where
 
         // rhs = f̂ + r, and Ĝ row by row. In the symmetric variant ω_ji = ω_ij bit for bit and the rule base is
         // shared, so Ĝ_ji = Ĝ_ij is copied rather than computed again.
-        let strengths = self.strengths.as_slice();
+        let strengths = strengths.as_slice();
         let spreads = self.spread_regressors.as_slice();
         for i in 0..n {
             let column = strength_column(d.shared, i);
@@ -407,7 +549,17 @@ where
             });
             let f_hat = f_hat::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a, spread_term);
             let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
-            self.rhs[i] = f_hat + r;
+            let rhs = f_hat + r;
+            if !rhs.is_finite() {
+                return Err(Error::Overflow(if !r.is_finite() {
+                    "r = y_d^(p) - alpha . e of (24)"
+                } else if !f_hat.is_finite() {
+                    "f^ of (25)"
+                } else {
+                    "f^ + r of (32)"
+                }));
+            }
+            self.rhs[i] = rhs;
             for j in 0..n {
                 if d.symmetric && j < i {
                     self.g_hat[(i, j)] = self.g_hat[(j, i)];
@@ -416,6 +568,9 @@ where
                 let omega = layer_column(theta.omega.as_slice(), m, i * n + j);
                 self.g_hat[(i, j)] = g_hat_entry::<T, M>(omega, a, i == j);
             }
+        }
+        if !self.g_hat.iter().all(|g| g.is_finite()) {
+            return Err(Error::Overflow("decoupling matrix G^ of (27), (30)"));
         }
         let intervention = if supervise {
             d.supervisor
@@ -426,15 +581,19 @@ where
                 coupling_scale: T::one(),
             }
         };
-        self.u.copy_from(&self.rhs);
-        if !solve_in_place(&mut self.g_hat, &mut self.u) || !self.u.iter().all(|v| v.is_finite()) {
+        self.next_u.copy_from(&self.rhs);
+        if !solve_in_place(&mut self.g_hat, &mut self.next_u) {
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));
+        }
+        if !self.next_u.iter().all(|v| v.is_finite()) {
+            return Err(Error::Overflow("control u = G^-1 (f^ + r) of (32)"));
         }
         Ok(intervention)
     }
 
     /// The cascade view of §4.2, (26)-(31), for inspection: u0 = D̂⁻¹(f̂ + r), W = −(I + Ĉ⁻¹D̂)⁻¹ and the
-    /// cascade's output `(I + W) u0`, next to `u` of (32). Unsupervised Ĝ = D̂ + Ĉ; no adaptation.
+    /// cascade's output `(I + W) u0`, next to `u` of (32). Unsupervised Ĝ = D̂ + Ĉ; no adaptation, and nothing a
+    /// caller can read changes.
     ///
     /// # Errors
     /// As [`Self::step`]; [`Error::Singular`] if D̂ or Ĝ is singular. `w` and `cascade_u` are `None` where Ĉ is
@@ -490,7 +649,7 @@ where
             u0,
             w,
             cascade_u,
-            u: self.u.clone(),
+            u: self.next_u.clone(),
         })
     }
 
@@ -500,11 +659,29 @@ where
         let dn = N::from_usize(n);
         let m = d.rules();
         OMatrix::from_fn_generic(dn, dn, |i, j| {
-            let a = layer_column(self.strengths.as_slice(), m, strength_column(d.shared, i));
+            let a = layer_column(
+                working(&self.strengths, self.live).as_slice(),
+                m,
+                strength_column(d.shared, i),
+            );
             let omega = layer_column(self.parameters.omega.as_slice(), m, i * n + j);
             g_hat_entry::<T, M>(omega, a, i == j)
         })
     }
+}
+
+/// The working buffer of a pair whose other half is `live`.
+#[inline(always)]
+fn working<X>(pair: &[X; 2], live: bool) -> &X {
+    let [first, second] = pair;
+    if live { first } else { second }
+}
+
+/// [`working`], mutable.
+#[inline(always)]
+fn working_mut<X>(pair: &mut [X; 2], live: bool) -> &mut X {
+    let [first, second] = pair;
+    if live { first } else { second }
 }
 
 /// The four-layer network's last layer seen as the cascade (26), (28)-(29), for inspection and tests.

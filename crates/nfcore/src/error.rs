@@ -52,6 +52,32 @@ pub enum Error {
     NoRuleFired,
     /// A setting contradicts another one; the text says which and why.
     Inconsistent(&'static str),
+    /// Every input is finite, but the named quantity computed from them overflows this scalar type (for
+    /// example `u · σ` in an adaptation rate for a measurement of 1e200): the step is refused as a whole.
+    Overflow(&'static str),
+    /// The error dynamics `s^p + α_p s^(p−1) + … + α_1` of one subsystem are not Hurwitz: `root` (`re ± im j`)
+    /// has a non-negative real part.
+    NotHurwitzRoot {
+        /// The parameter (`alpha`).
+        name: &'static str,
+        /// The subsystem (column of `alpha`).
+        subsystem: usize,
+        /// The real part of the root with the largest real part.
+        re: f64,
+        /// Its imaginary part (the root and its conjugate).
+        im: f64,
+    },
+    /// A given matrix does not solve its equation: the relative residual is above the tolerance.
+    Residual {
+        /// The parameter and the equation, e.g. `riccati P of (35)`.
+        name: &'static str,
+        /// The subsystem the matrix belongs to.
+        subsystem: usize,
+        /// The relative residual found.
+        residual: f64,
+        /// The largest relative residual accepted.
+        tolerance: f64,
+    },
 }
 
 impl fmt::Display for Error {
@@ -73,6 +99,31 @@ impl fmt::Display for Error {
             Error::NoConvergence(name) => write!(f, "{name} did not converge"),
             Error::NoRuleFired => write!(f, "no rule fires for this input (all firing strengths are zero)"),
             Error::Inconsistent(why) => write!(f, "inconsistent settings: {why}"),
+            Error::Overflow(name) => write!(
+                f,
+                "`{name}` overflows: every input is finite, but too large for this scalar type; nothing changed"
+            ),
+            Error::NotHurwitzRoot {
+                name,
+                subsystem,
+                re,
+                im,
+            } => write!(
+                f,
+                "`{name}` of subsystem {subsystem} is not Hurwitz: s^p + alpha_p s^(p-1) + ... + alpha_1 has the \
+                 root {re} ± {}j with real part >= 0; every root needs a negative real part",
+                im.abs()
+            ),
+            Error::Residual {
+                name,
+                subsystem,
+                residual,
+                tolerance,
+            } => write!(
+                f,
+                "`{name}` of subsystem {subsystem} does not solve its equation: relative residual {residual:e} > \
+                 {tolerance:e} (pass the solved matrix, or leave it out to have it solved)"
+            ),
         }
     }
 }

@@ -107,6 +107,7 @@ pub mod parameters;
 pub mod real;
 pub mod riccati;
 pub mod rule_base;
+pub mod step_options;
 pub mod supervisor;
 
 pub use adaptation::{Bounds, Deadzone, Projection};
@@ -118,4 +119,5 @@ pub use membership::{LrSet, Membership, Shape};
 pub use parameters::Parameters;
 pub use real::Real;
 pub use rule_base::GridRuleBase;
+pub use step_options::{Hold, Saturation, StepOptions};
 pub use supervisor::{Intervention, Supervisor};

@@ -777,6 +777,7 @@ impl Controller {
             deadzone: count("deadzone")?,
             supervisor_interventions: count("supervisor_interventions")?,
             projections: count("projections")?,
+            ..Counters::default()
         });
         self.core.freeze(item("frozen")?.extract()?);
         Ok(())
