@@ -16,6 +16,7 @@ use nalgebra::{DefaultAllocator, Dim};
 
 use crate::error::{Error, Result, finite, same_size};
 use crate::fsrca::FuzzySystem;
+use crate::limits::{MAX_GRID_EVALUATIONS, MAX_GRID_POINTS};
 use crate::real::Real;
 
 /// A uniform grid over the output interval `[lo, hi]` for the numerical defuzzifiers (9) and (11).
@@ -35,7 +36,7 @@ impl<T: Real> OutputGrid<T> {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite bound or width `hi − lo`, [`Error::Inconsistent`] unless `lo < hi`,
-    /// [`Error::OutOfRange`] for fewer than 2 points.
+    /// [`Error::OutOfRange`] for fewer than 2 or more than [`MAX_GRID_POINTS`] points.
     pub fn new(lo: T, hi: T, points: usize) -> Result<Self> {
         finite("output interval lo", lo)?;
         finite("output interval hi", hi)?;
@@ -43,12 +44,12 @@ impl<T: Real> OutputGrid<T> {
             return Err(Error::Inconsistent("the output interval needs lo < hi"));
         }
         finite("output interval width hi - lo", hi - lo)?;
-        if points < 2 {
+        if !(2..=MAX_GRID_POINTS).contains(&points) {
             return Err(Error::OutOfRange {
                 name: "grid points",
                 value: points as f64,
                 min: 2.0,
-                max: usize::MAX as f64,
+                max: MAX_GRID_POINTS as f64,
             });
         }
         Ok(Self { lo, hi, points })
@@ -117,6 +118,7 @@ where
     /// As [`Self::centre_average`]; [`Error::Inconsistent`] if `F` vanishes at every grid point (the interval
     /// misses every fired rule's support).
     pub fn centre_of_area(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
+        self.check_work(grid)?;
         self.fire_any(state, strengths)?;
         let (lo, h, last) = (grid.lo(), grid.resolution(), grid.points() - 1);
         // Compensated sums: an f32 sum over thousands of points would otherwise lose digits.
@@ -155,6 +157,7 @@ where
     /// # Errors
     /// As [`Self::centre_of_area`].
     pub fn max_criterion(&self, state: &[T], strengths: &mut [T], grid: &OutputGrid<T>) -> Result<T> {
+        self.check_work(grid)?;
         self.fire_any(state, strengths)?;
         let (lo, h) = (grid.lo(), grid.resolution());
         let mut best = T::zero();
@@ -193,6 +196,17 @@ where
             }
         }
         f
+    }
+
+    /// [`Error::OutOfRange`] naming `grid points` unless `points · rules ≤ MAX_GRID_EVALUATIONS`, so that a
+    /// numerical defuzzification is bounded work.
+    fn check_work(&self, grid: &OutputGrid<T>) -> Result<()> {
+        let max = MAX_GRID_EVALUATIONS / self.rules().max(1);
+        crate::limits::at_most(
+            "grid points (points * rules <= MAX_GRID_EVALUATIONS)",
+            grid.points(),
+            max,
+        )
     }
 
     /// The firing strengths, and [`Error::NoRuleFired`] unless some rule fires with a nonzero credit.

@@ -6,6 +6,7 @@ use nalgebra::{Cholesky, DefaultAllocator, Dim, DimMul, OMatrix, OVector};
 use crate::adaptation::{Bounds, Deadzone, Projection};
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, positive, same_size};
+use crate::hurwitz::check_hurwitz;
 use crate::membership::Shape;
 use crate::real::Real;
 use crate::rule_base::GridRuleBase;
@@ -91,7 +92,9 @@ where
     ///
     /// # Errors
     /// [`Error::Dimension`] when a rule base's rule count differs from `M` or reads beyond the state,
-    /// [`Error::NonFinite`]/[`Error::NonPositive`] for α, gains and bounds, [`Error::Inconsistent`] for a
+    /// [`Error::OutOfRange`] for sizes beyond the ceilings of [`crate::limits`],
+    /// [`Error::NonFinite`]/[`Error::NonPositive`] for α, gains and bounds, [`Error::NotHurwitzRoot`] naming the
+    /// subsystem and the root for error dynamics (24) that are not stable, [`Error::Inconsistent`] for a
     /// non-symmetric or indefinite `P_i`, and for a symmetric variant without a shared rule base or with
     /// `R_i^(j) ≠ R_j^(i)`.
     pub fn new(
@@ -110,10 +113,11 @@ where
         if p == 0 {
             return Err(Error::NonPositive("relative degree p"));
         }
+        let rules = rule_bases.iter().map(|rb| rb.rules()).next().unwrap_or(0);
+        crate::limits::check_controller(n, p, rules)?;
         same_size("alpha (subsystems)", n, alpha.ncols())?;
         same_size("riccati P (subsystems)", n, riccati.len())?;
         same_size("gains (subsystems)", n, gains.centres.len())?;
-        let rules = rule_bases.iter().map(|rb| rb.rules()).next().unwrap_or(0);
         for rb in rule_bases.iter() {
             same_size("rules of every rule base", rules, rb.rules())?;
             if rb.min_state_len() > n * p {
@@ -128,6 +132,9 @@ where
         all_finite("alpha", alpha.iter())?;
         for &a in alpha.iter() {
             positive("alpha", a)?;
+        }
+        for (i, column) in alpha.column_iter().enumerate() {
+            check_hurwitz(&column.into_owned(), i)?;
         }
         for pm in riccati.iter() {
             same_size("riccati P (order p)", p, pm.nrows())?;

@@ -61,6 +61,7 @@ where
     if a.is_empty() {
         return Err(Error::NonPositive("order of `a`"));
     }
+    crate::limits::at_most("order p (size of a)", a.nrows(), crate::limits::MAX_ORDER)?;
     all_finite("a", a.iter())?;
     all_finite("b", b.iter())?;
     all_finite("q", q.iter())?;

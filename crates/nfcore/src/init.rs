@@ -61,7 +61,10 @@ where
 ///
 /// # Errors
 /// [`Error::Dimension`] for lengths that do not match, [`Error::NonFinite`] for NaN or infinity,
-/// [`Error::NonPositive`] for no points or a non-positive λ or tolerance, [`Error::NoConvergence`] if the SVD fails.
+/// [`Error::NonPositive`] for no points or a non-positive λ or tolerance, [`Error::NoConvergence`] if the SVD fails,
+/// [`Error::OutOfRange`] for more than [`crate::limits::MAX_FIT_ENTRIES`] entries `points · m · n`,
+/// [`Error::Overflow`] for a G0 whose fitted target or residual overflows. The fit itself is scaled, so a huge but
+/// finite G0 gives clipped credits and a finite (large) residual.
 pub fn fit_credits<T, N, P, K, L, M>(
     design: &Design<T, N, P, K, L, M>,
     states: &[T],
@@ -90,6 +93,8 @@ where
         });
     }
     let points = states.len() / width;
+    // The regressors are `points × m` for each subsystem: bounded before they are allocated.
+    crate::limits::product("sample points * rules", &[points, m, n], crate::limits::MAX_FIT_ENTRIES)?;
     same_size("g0 (points * n * n)", points * n * n, g0.len())?;
     all_finite("states", states)?;
     all_finite("g0", g0)?;
@@ -126,8 +131,9 @@ where
     let symmetric = design.settings().symmetric;
     let target = |k: usize, i: usize, j: usize| {
         let g = |r: usize, c: usize| g0[k * n * n + r * n + c];
+        // Halves first: the sum of two huge entries would overflow.
         let value = if symmetric {
-            (g(i, j) + g(j, i)) * T::lit(0.5)
+            g(i, j) * T::lit(0.5) + g(j, i) * T::lit(0.5)
         } else {
             g(i, j)
         };
@@ -145,8 +151,16 @@ where
                 omega.set_column(i * n + j, &mirrored);
                 continue;
             }
+            // The fit is linear in y: a target far from unit size is solved scaled by a power of two (exact), so
+            // that a huge G0 cannot overflow the factorisation, then scaled back (credits beyond the bound are
+            // clipped below).
             let y = DVector::from_fn(points, |k, _| target(k, i, j));
-            let w = solve(a, &y, fit)?;
+            let scale = power_of_two_scale(y.amax()).ok_or(Error::Overflow("g0 - I (the fitted target)"))?;
+            let w = solve(a, &(y / scale), fit)?;
+            if !w.iter().all(|v| v.is_finite()) {
+                return Err(Error::NoConvergence("least-squares fit of the credits"));
+            }
+            let w = w * scale;
             for (r, &v) in w.iter().enumerate() {
                 clipped += usize::from(v.abs() > bound);
                 omega[(r, i * n + j)] = v.clamp(-bound, bound);
@@ -154,25 +168,53 @@ where
         }
     }
 
-    let (mut sum, mut worst) = (T::zero(), T::zero());
+    // The residuals, then their RMS scaled by the largest, so that neither overflows for a huge G0.
+    let mut residuals = DVector::zeros(points * n * n);
     for i in 0..n {
         for j in 0..n {
             let credits = DVector::from_iterator(m, omega.column(i * n + j).iter().copied());
             let fitted = &regressors[i] * credits;
             for k in 0..points {
                 let delta = if i == j { T::one() } else { T::zero() };
-                let residual = fitted[k] + delta - g0[k * n * n + i * n + j];
-                sum += residual * residual;
-                worst = worst.max(residual.abs());
+                residuals[k * n * n + i * n + j] = fitted[k] + delta - g0[k * n * n + i * n + j];
             }
         }
     }
+    let worst = residuals.amax();
+    if !worst.is_finite() {
+        return Err(Error::Overflow("residual G^ - G0 of the fit"));
+    }
+    let count = T::lit((points * n * n) as f64);
+    let sum = residuals.iter().fold(T::zero(), |acc, &r| acc + r * r);
+    let rms = if sum.is_finite() {
+        (sum / count).sqrt()
+    } else {
+        // The squares overflow: the same RMS, scaled by the largest residual.
+        let sum = residuals
+            .iter()
+            .fold(T::zero(), |acc, &r| acc + (r / worst) * (r / worst));
+        worst * (sum / count).sqrt()
+    };
     Ok(CreditFit {
         omega,
-        rms_residual: (sum / T::lit((points * n * n) as f64)).sqrt(),
+        rms_residual: rms,
         max_residual: worst,
         clipped,
     })
+}
+
+/// 1 for a target of ordinary size (so that ordinary fits are unchanged bit for bit), else the power of two
+/// nearest its size; `None` for a non-finite size.
+fn power_of_two_scale<T: Real>(size: T) -> Option<T> {
+    if !size.is_finite() {
+        return None;
+    }
+    let edge = T::max_value().unwrap_or_else(T::one).sqrt();
+    if size > edge || (size > T::zero() && size < edge.recip()) {
+        Some(T::lit(2.0).powf(size.log2().floor()))
+    } else {
+        Some(T::one())
+    }
 }
 
 fn solve<T: Real>(a: &DMatrix<T>, y: &DVector<T>, fit: Fit<T>) -> Result<DVector<T>> {

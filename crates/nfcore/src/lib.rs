@@ -98,8 +98,10 @@ pub mod error;
 mod estimate;
 pub mod fsrca;
 pub mod hinf;
+pub mod hurwitz;
 #[cfg(feature = "alloc")]
 pub mod init;
+pub mod limits;
 mod linalg;
 mod lyapunov;
 pub mod membership;

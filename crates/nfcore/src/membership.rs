@@ -80,9 +80,13 @@ impl<T: Real> Shape<T> {
         }
     }
 
-    /// `L(x)` for a normalised distance `x ≥ 0` from the centre.
+    /// `L(x)` for a normalised distance `x ≥ 0` from the centre (`|x|` is used), in `[0, 1]` for every `x`
+    /// including `±∞` (where it is 0). NaN gives NaN; [`Self::try_eval`] rejects it.
     #[inline]
     pub fn eval(&self, x: T) -> T {
+        if is_nan(x) {
+            return x;
+        }
         let x = x.abs();
         match *self {
             Shape::TypeI { b } => (T::one() - pow(x, b)).max(T::zero()),
@@ -99,9 +103,13 @@ impl<T: Real> Shape<T> {
     }
 
     /// `L⁻¹(A)`: the normalised distance at which the shape falls to the level `A ∈ (0, 1]`, used by LMOM
-    /// (16). At `A = 0` it is the edge of the support: 1 for TYPE I and IV, `+∞` for TYPE II and III.
+    /// (16). At `A = 0` it is the edge of the support: 1 for TYPE I and IV, `+∞` for TYPE II and III. A level
+    /// outside `[0, 1]` counts as the nearer end; NaN gives NaN ([`Self::try_inverse`] rejects it).
     #[inline]
     pub fn inverse(&self, level: T) -> T {
+        if is_nan(level) {
+            return level;
+        }
         let a = level.clamp(T::zero(), T::one());
         match *self {
             Shape::TypeI { b } => root(T::one() - a, b),
@@ -128,8 +136,14 @@ impl<T: Real> Shape<T> {
     /// ```text
     /// TYPE III:  A (1/A − 1)^(1/b) = A^(1 − 1/b) (1 − A)^(1/b);   b = 2: sqrt(A (1 − A))
     /// ```
+    ///
+    /// A level outside `[0, 1]` counts as the nearer end; NaN gives NaN ([`Self::try_spread_regressor`] rejects
+    /// it). Finite for every level except for TYPE III with `b < 1`, which grows as `A^(1 − 1/b)` when `A → 0`.
     #[inline]
     pub fn spread_regressor(&self, level: T) -> T {
+        if is_nan(level) {
+            return level;
+        }
         let a = level.clamp(T::zero(), T::one());
         if a == T::zero() {
             // The limit A → 0 of A·L⁻¹(A): 0 for every shape with a finite or slowly growing inverse.
@@ -148,6 +162,30 @@ impl<T: Real> Shape<T> {
 }
 
 impl<T: Real> Shape<T> {
+    /// [`Self::eval`] of a number that must not be NaN.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming `x` for NaN.
+    pub fn try_eval(&self, x: T) -> Result<T> {
+        not_nan("x", x).map(|x| self.eval(x))
+    }
+
+    /// [`Self::inverse`] of a level in `[0, 1]`.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN, [`Error::OutOfRange`] for a level outside `[0, 1]`, naming `level`.
+    pub fn try_inverse(&self, level: T) -> Result<T> {
+        unit_level(level).map(|a| self.inverse(a))
+    }
+
+    /// [`Self::spread_regressor`] of a level in `[0, 1]`.
+    ///
+    /// # Errors
+    /// As [`Self::try_inverse`].
+    pub fn try_spread_regressor(&self, level: T) -> Result<T> {
+        unit_level(level).map(|a| self.spread_regressor(a))
+    }
+
     /// [`Self::spread_regressor`] of every level into `out`, with the shape's case chosen once, so that the
     /// paper's TYPE III, b = 2 runs as one vectorised loop of square roots.
     #[inline]
@@ -169,6 +207,31 @@ impl<T: Real> Shape<T> {
             }
         }
     }
+}
+
+/// Whether `x` is NaN (the only value not equal to itself), without a float-only method.
+#[inline(always)]
+fn is_nan<T: Real>(x: T) -> bool {
+    x.partial_cmp(&x).is_none()
+}
+
+/// `Ok(x)` unless NaN.
+fn not_nan<T: Real>(name: &'static str, x: T) -> Result<T> {
+    if is_nan(x) { Err(Error::NonFinite(name)) } else { Ok(x) }
+}
+
+/// `Ok(level)` for a level in `[0, 1]`.
+fn unit_level<T: Real>(level: T) -> Result<T> {
+    let level = not_nan("level", level)?;
+    if level < T::zero() || level > T::one() {
+        return Err(Error::OutOfRange {
+            name: "level",
+            value: level.to_f64(),
+            min: 0.0,
+            max: 1.0,
+        });
+    }
+    Ok(level)
 }
 
 /// `x^b` for `x ≥ 0`, with the common curvatures done without `powf`.
@@ -334,6 +397,14 @@ impl<T: Real> Membership<T> {
         Ok(Membership::SigmoidRising { centre, slope })
     }
 
+    /// [`Self::degree`] of an input that must not be NaN.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] naming `s` for NaN.
+    pub fn try_degree(&self, s: T) -> Result<T> {
+        not_nan("s", s).map(|s| self.degree(s))
+    }
+
     /// Re-checks the parameters of a value built directly from the enum's fields.
     ///
     /// # Errors
@@ -347,7 +418,17 @@ impl<T: Real> Membership<T> {
         }
     }
 
-    /// The degree of membership of `s`, in `[0, 1]`.
+    /// The degree of membership of `s`, in `[0, 1]` for every `s` including `±∞` (the limits); NaN gives NaN,
+    /// [`Self::try_degree`] rejects it.
+    ///
+    /// ```
+    /// # use nfcore::Membership;
+    /// let ps = Membership::gaussian(0.6, 1.0)?;
+    /// assert_eq!(ps.degree(1e300), 0.0);
+    /// assert!(ps.degree(f64::NAN).is_nan());
+    /// assert!(ps.try_degree(f64::NAN).is_err());
+    /// # Ok::<(), nfcore::Error>(())
+    /// ```
     #[inline]
     pub fn degree(&self, s: T) -> T {
         match *self {

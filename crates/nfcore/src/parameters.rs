@@ -51,10 +51,14 @@ where
     ///
     /// # Errors
     /// [`crate::Error::Dimension`] for a wrong length or a fixed size that does not match,
+    /// [`crate::Error::OutOfRange`] for sizes beyond [`crate::limits`],
     /// [`crate::Error::NonFinite`] for NaN or infinity.
     pub fn from_slices(subsystems: usize, rules: usize, theta_c: &[T], theta_a: &[T], omega: &[T]) -> Result<Self> {
         let n: N = dim("subsystems", subsystems)?;
         let m: M = dim("rules", rules)?;
+        crate::limits::at_most("subsystems n", subsystems, crate::limits::MAX_SUBSYSTEMS)?;
+        crate::limits::at_most("rules m", rules, crate::limits::MAX_RULES)?;
+        // Within the ceilings these products cannot overflow.
         same_size("theta_c", rules * subsystems, theta_c.len())?;
         same_size("theta_a", rules * subsystems, theta_a.len())?;
         same_size("omega", rules * subsystems * subsystems, omega.len())?;

@@ -36,6 +36,9 @@ use nalgebra::{Cholesky, DefaultAllocator, Dim, DimMin, OMatrix, OVector, U1};
 
 use crate::error::{Error, Result, all_finite, positive};
 pub use crate::hinf::gamma_star;
+use crate::hurwitz::check_hurwitz;
+pub use crate::limits::MAX_ORDER;
+use crate::limits::at_most;
 use crate::lyapunov::{is_hurwitz, lyapunov, symmetric_part};
 use crate::real::Real;
 
@@ -75,7 +78,8 @@ where
 /// ```
 ///
 /// # Errors
-/// [`Error::NonFinite`] for a NaN or infinite coefficient, [`Error::NonPositive`] for an empty `alpha`.
+/// [`Error::NonFinite`] for a NaN or infinite coefficient, [`Error::NonPositive`] for an empty `alpha`,
+/// [`Error::OutOfRange`] for more than [`MAX_ORDER`] coefficients (checked before the `p × p` matrix is built).
 pub fn companion<T, P>(alpha: &OVector<T, P>) -> Result<OMatrix<T, P, P>>
 where
     T: Real,
@@ -86,6 +90,7 @@ where
     if alpha.is_empty() {
         return Err(Error::NonPositive("order of `alpha`"));
     }
+    at_most("order p (length of alpha)", alpha.len(), MAX_ORDER)?;
     let (order, _) = alpha.shape_generic();
     let p = order.value();
     Ok(OMatrix::from_fn_generic(order, order, |row, col| {
@@ -100,6 +105,9 @@ where
 }
 
 /// The input vector `b = (0, …, 0, 1)` of the error dynamics (40), of order `order`.
+///
+/// For a runtime order taken from outside, use [`try_input_vector`], which checks it against [`MAX_ORDER`]
+/// before allocating; this one allocates whatever `order` says.
 pub fn input_vector<T, P>(order: P) -> OVector<T, P>
 where
     T: Real,
@@ -108,6 +116,115 @@ where
 {
     let p = order.value();
     OVector::from_fn_generic(order, U1, |row, _| if row + 1 == p { T::one() } else { T::zero() })
+}
+
+/// [`input_vector`] for an order checked first: `1 ≤ order ≤ MAX_ORDER`.
+///
+/// # Errors
+/// [`Error::OutOfRange`] naming the order.
+pub fn try_input_vector<T, P>(order: P) -> Result<OVector<T, P>>
+where
+    T: Real,
+    P: Dim,
+    DefaultAllocator: Allocator<P>,
+{
+    at_most("order p", order.value(), MAX_ORDER)?;
+    Ok(input_vector(order))
+}
+
+/// Checks a given `P` against (35) for the weight `q` and attenuation level `rho`: `P` symmetric positive definite
+/// and the relative residual `‖Aᵀ P + P A + ρ⁻² P b bᵀ P + Q‖_F / ‖Q‖_F` at most `√ε` (what [`solve`] accepts).
+/// Returns the residual.
+///
+/// # Errors
+/// The errors of [`gamma_star`]'s checks of `a`, `b`, `q`; [`Error::NonPositive`] or [`Error::NonFinite`] for
+/// `rho` and `p`; [`Error::Inconsistent`] for a `p` that is not symmetric or not positive definite;
+/// [`Error::Residual`] (subsystem 0) with the residual when `p` does not solve (35).
+pub fn check_solution<T, P>(
+    a: &OMatrix<T, P, P>,
+    b: &OVector<T, P>,
+    q: &OMatrix<T, P, P>,
+    rho: T,
+    p: &OMatrix<T, P, P>,
+) -> Result<T>
+where
+    T: Real,
+    P: Dim,
+    DefaultAllocator: Allocator<P, P> + Allocator<P>,
+{
+    crate::hinf::check_design(a, b, q)?;
+    positive("rho", rho)?;
+    all_finite("riccati P", p.iter())?;
+    if p.nrows() != a.nrows() || p.ncols() != a.nrows() {
+        return Err(Error::Dimension {
+            name: "riccati P (order p)",
+            expected: a.nrows(),
+            found: p.nrows().max(p.ncols()),
+        });
+    }
+    if (p - p.transpose()).amax() > T::lit(1e-9) * p.amax() {
+        return Err(Error::Inconsistent("each Riccati solution P_i must be symmetric"));
+    }
+    if Cholesky::new(symmetric_part(p)).is_none() {
+        return Err(Error::Inconsistent(
+            "each Riccati solution P_i must be positive definite",
+        ));
+    }
+    let q = symmetric_part(q);
+    let residual = riccati_residual(a, b, &q, &symmetric_part(p), (rho * rho).recip()).norm() / q.norm();
+    let tolerance = T::default_epsilon().sqrt();
+    if residual <= tolerance {
+        Ok(residual)
+    } else {
+        Err(Error::Residual {
+            name: "riccati P of (35)",
+            subsystem: 0,
+            residual: residual.to_f64(),
+            tolerance: tolerance.to_f64(),
+        })
+    }
+}
+
+/// [`check_solution`] for every subsystem: column `i` of `alpha` is α_i of (24), checked Hurwitz first (named
+/// `alpha`), and `riccati[i]` its `P_i`, with one `Q` and one ρ for all.
+///
+/// # Errors
+/// The first failing subsystem's error, with its index: [`Error::NotHurwitzRoot`], [`Error::Residual`], or the
+/// errors of [`check_solution`].
+pub fn check_subsystem_solutions<T, P, N>(
+    alpha: &OMatrix<T, P, N>,
+    q: &OMatrix<T, P, P>,
+    rho: T,
+    riccati: &OVector<OMatrix<T, P, P>, N>,
+) -> Result<()>
+where
+    T: Real,
+    P: Dim,
+    N: Dim,
+    DefaultAllocator: Allocator<P, P> + Allocator<P> + Allocator<P, N> + Allocator<N>,
+{
+    let (order, _) = alpha.shape_generic();
+    crate::error::same_size("riccati (subsystems)", alpha.ncols(), riccati.len())?;
+    let b = try_input_vector(order)?;
+    for (i, (column, p)) in alpha.column_iter().zip(riccati.iter()).enumerate() {
+        let column = column.into_owned();
+        check_hurwitz(&column, i)?;
+        check_solution(&companion(&column)?, &b, q, rho, p).map_err(|error| match error {
+            Error::Residual {
+                name,
+                residual,
+                tolerance,
+                ..
+            } => Error::Residual {
+                name,
+                subsystem: i,
+                residual,
+                tolerance,
+            },
+            other => other,
+        })?;
+    }
+    Ok(())
 }
 
 /// The stabilising solution of the Riccati equation (35) for the attenuation level `rho`.
@@ -237,7 +354,8 @@ where
 /// matrix, with one `Q` and one ρ for all (as in §7).
 ///
 /// # Errors
-/// The errors of [`companion`] and [`solve`] (the first failing subsystem's).
+/// [`Error::NotHurwitzRoot`] naming `alpha`, the subsystem and the root for unstable error dynamics; the errors
+/// of [`companion`] and [`solve`] (the first failing subsystem's).
 pub fn subsystem_solutions<T, P, N>(
     alpha: &OMatrix<T, P, N>,
     q: &OMatrix<T, P, P>,
@@ -250,7 +368,10 @@ where
     DefaultAllocator: Allocator<P, P> + Allocator<P> + Allocator<P, N> + Allocator<N>,
 {
     let (p, n) = alpha.shape_generic();
-    let b = input_vector(p);
+    let b = try_input_vector(p)?;
+    for (i, column) in alpha.column_iter().enumerate() {
+        check_hurwitz(&column.into_owned(), i)?;
+    }
     let mut solutions = OVector::from_element_generic(n, U1, OMatrix::zeros_generic(p, p));
     for (solution, column) in solutions.iter_mut().zip(alpha.column_iter()) {
         *solution = solve(&companion(&column.into_owned())?, &b, q, rho)?.p;

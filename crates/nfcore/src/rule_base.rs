@@ -14,6 +14,7 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 use crate::dims::dim;
 use crate::error::{Error, Result, same_size};
+use crate::limits::MAX_RULES;
 use crate::membership::Membership;
 use crate::real::Real;
 
@@ -52,7 +53,8 @@ where
     /// # Errors
     /// [`Error::Dimension`] when a size disagrees with the type's fixed dimensions (`K` inputs, `L` labels in all,
     /// `M` rules) or when `inputs` and `labels` differ in length; [`Error::NonPositive`] for an input without
-    /// labels; the membership functions' own validation errors.
+    /// labels; [`Error::OutOfRange`] for more than [`MAX_RULES`] rules; the membership functions' own validation
+    /// errors.
     pub fn new(inputs: &[usize], labels: &[&[Membership<T>]]) -> Result<Self> {
         same_size("labels (one list per input)", inputs.len(), labels.len())?;
         if inputs.is_empty() {
@@ -67,12 +69,16 @@ where
             for label in set.iter() {
                 label.validate()?;
             }
-            rules = rules.checked_mul(set.len()).ok_or(Error::OutOfRange {
-                name: "number of rules",
-                value: f64::INFINITY,
-                min: 1.0,
-                max: usize::MAX as f64,
-            })?;
+            // Checked before anything is allocated: 40 inputs with 2 labels each are 2⁴⁰ rules.
+            rules = rules
+                .checked_mul(set.len())
+                .filter(|&r| r <= MAX_RULES)
+                .ok_or(Error::OutOfRange {
+                    name: "number of rules (the product of the label counts)",
+                    value: labels.iter().map(|set| set.len() as f64).product(),
+                    min: 1.0,
+                    max: MAX_RULES as f64,
+                })?;
             total += set.len();
         }
         let k: K = dim("inputs", inputs.len())?;
