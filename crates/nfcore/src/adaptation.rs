@@ -124,12 +124,13 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
     outward | (next.abs() > limit)
 }
 
-/// `value` clamped to `[−limit, limit]` as two selects (which vectorise), written so that NaN lands on `−limit`:
-/// whatever reaches it, a parameter leaves the update inside the widened box.
+/// `value` clamped to `[−limit, limit]` as two selects, written so that NaN lands on `−limit`: whatever reaches
+/// it, a parameter leaves the update inside the widened box. Each select is the form of `maxpd`/`minpd` (a strict
+/// comparison, the second operand on NaN), so the loops vectorise as before.
 #[inline(always)]
 fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
-    let low = if value >= -limit { value } else { -limit };
-    if low <= limit { low } else { limit }
+    let low = if value > -limit { value } else { -limit };
+    if low < limit { low } else { limit }
 }
 
 /// [`step_componentwise`] for every component of `values` with the matching rate of `rates`; returns how many
@@ -143,9 +144,11 @@ fn step_all_componentwise<T: Real>(
     dt: T,
 ) -> usize {
     let (inverse_layer, limit) = (T::one() / layer, bound + layer);
-    values.iter_mut().zip(rates).fold(0, |projected, (value, rate)| {
-        projected + usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt))
-    })
+    let mut projected = 0;
+    for (value, rate) in values.iter_mut().zip(rates) {
+        projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+    }
+    projected
 }
 
 /// The distance from `θ` to the box `|θ_k| ≤ bound_k`, squared, accumulated component by component.
@@ -194,6 +197,7 @@ where
 ///
 /// # Errors
 /// [`crate::Error::Overflow`] naming the rate, with the parameters unchanged.
+#[inline(always)]
 pub(crate) fn update<T, N, P, K, L, M>(
     design: &Design<T, N, P, K, L, M>,
     theta: &mut Parameters<T, N, M>,

@@ -513,9 +513,6 @@ where
         let n = d.subsystems();
         self.error.copy_from(x);
         self.error -= &reference.trajectory;
-        if !self.error.iter().all(|v| v.is_finite()) {
-            return Err(Error::Overflow("tracking error e = x - reference trajectory"));
-        }
         let strengths = working_mut(&mut self.strengths, self.live);
 
         let state = x.as_slice();
@@ -550,14 +547,19 @@ where
             let f_hat = f_hat::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a, spread_term);
             let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
             let rhs = f_hat + r;
+            // One test on the hot path; which term overflowed is found only when one did (e enters r).
             if !rhs.is_finite() {
-                return Err(Error::Overflow(if !r.is_finite() {
-                    "r = y_d^(p) - alpha . e of (24)"
-                } else if !f_hat.is_finite() {
-                    "f^ of (25)"
-                } else {
-                    "f^ + r of (32)"
-                }));
+                return Err(Error::Overflow(
+                    if !self.error.column(i).iter().all(|v| v.is_finite()) {
+                        "tracking error e = x - reference trajectory"
+                    } else if !r.is_finite() {
+                        "r = y_d^(p) - alpha . e of (24)"
+                    } else if !f_hat.is_finite() {
+                        "f^ of (25)"
+                    } else {
+                        "f^ + r of (32)"
+                    },
+                ));
             }
             self.rhs[i] = rhs;
             for j in 0..n {

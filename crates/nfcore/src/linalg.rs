@@ -83,7 +83,7 @@ where
 /// `Matrix::dot` for an `M × 1` column (so results agree bit for bit), but over slices, which vectorises:
 /// eight running sums over the 8-blocks, combined as (0+4), (1+5), (2+6), (3+7), then the remainder in turn;
 /// nalgebra's own special cases for `M` fixed at 2, 3 and 4.
-#[inline]
+#[inline(always)]
 pub(crate) fn dot<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
     match (M::try_to_usize(), x, y) {
         (Some(2), [x0, x1], [y0, y1]) => return *x0 * *y0 + *x1 * *y1,
