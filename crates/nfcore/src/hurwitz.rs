@@ -196,17 +196,15 @@ mod tests {
 
     #[test]
     fn positive_coefficients_are_not_enough() {
-        match check_hurwitz(&Vector3::new(100.0, 1.0, 1.0), 0) {
+        // The roots themselves are checked where a design reports them (tests/validation.rs).
+        assert!(matches!(
+            check_hurwitz(&Vector3::new(100.0, 1.0, 1.0), 0),
             Err(Error::NotHurwitzRoot {
                 name: "alpha",
                 subsystem: 0,
-                re,
-                im,
-            }) => {
-                assert!((re - 1.96).abs() < 0.01 && (im - 4.06).abs() < 0.01, "{re} ± {im}j");
-            }
-            other => panic!("{other:?}"),
-        }
+                ..
+            })
+        ));
         assert!(check_hurwitz(&Vector2::new(100.0, 65.0), 0).is_ok());
         assert!(check_hurwitz(&Vector2::new(10.0_f32, 100.0), 0).is_ok());
         assert!(matches!(
