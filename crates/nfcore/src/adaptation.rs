@@ -18,7 +18,7 @@
 //! discrete form of (34), using the regressor of the control just applied.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, DimMul, OVector};
+use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector, U1};
 
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
@@ -107,7 +107,7 @@ impl<T: Real> Deadzone<T> {
 /// One forward-Euler step of a component `θ` with rate `rate`, with the component-wise projection onto
 /// `|θ| ≤ bound + ε*`. Returns whether the projection changed the step.
 ///
-/// Written with selects rather than early exits so that [`step_all_componentwise`] vectorises; `1/ε*` and
+/// Written with selects rather than early exits so that [`step_column`] vectorises; `1/ε*` and
 /// `M + ε*` come computed once from the caller, a multiplication instead of a division per component.
 #[inline(always)]
 fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: T, limit: T, dt: T) -> bool {
@@ -133,22 +133,90 @@ fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
     if low < limit { low } else { limit }
 }
 
-/// [`step_componentwise`] for every component of `values` with the matching rate of `rates`; returns how many
-/// the projection changed. One loop of selects, which vectorises.
+/// One column of the component-wise update: [`step_componentwise`] for every component of `values` with the
+/// matching rate of `rates`; returns how many the projection changed. `inside` says whether every component
+/// lies in the box `|θ_k| ≤ bound` before the step, and is set for after it.
+///
+/// The box is tested once per column rather than per component: when the column is inside and `rate_bound`
+/// (an upper bound on every `|rate|`) cannot carry a component past `bound + ε*` in one step, no component moves
+/// outward beyond its bound and none reaches the clamp, so the projection is the identity and the step is the
+/// plain Euler step, bit for bit the value the projected form computes. Otherwise every component takes the
+/// projected form. Both are loops of selects, which vectorise.
 #[inline(always)]
-fn step_all_componentwise<T: Real>(
+fn step_column<T: Real>(
     values: &mut [T],
     rates: impl Iterator<Item = T>,
+    rate_bound: T,
+    inside: &mut bool,
     bound: T,
     layer: T,
     dt: T,
 ) -> usize {
-    let (inverse_layer, limit) = (T::one() / layer, bound + layer);
+    let limit = bound + layer;
+    // The margin covers the rounding of each rate (a sum of at most two products), of the step and of this test.
+    let reach = (bound + dt * rate_bound) * (T::one() + T::lit(16.0) * T::default_epsilon());
+    let mut outside = 0;
     let mut projected = 0;
-    for (value, rate) in values.iter_mut().zip(rates) {
-        projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+    if *inside && reach <= limit {
+        // |θ_k| ≤ bound and |rate| ≤ rate_bound, so |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed.
+        for (value, rate) in values.iter_mut().zip(rates) {
+            let next = *value + dt * rate;
+            *value = next;
+            outside += usize::from(next.abs() > bound);
+        }
+    } else {
+        let inverse_layer = T::one() / layer;
+        for (value, rate) in values.iter_mut().zip(rates) {
+            projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+            outside += usize::from(value.abs() > bound);
+        }
     }
+    *inside = outside == 0;
     projected
+}
+
+/// Which columns of θ lie wholly inside the box M (every `|θ_k|` at most its bound, ε* not counted), for the
+/// once-per-column test of [`step_column`]. Kept next to the parameters by the controller: computed whenever they
+/// are replaced and updated by every component-wise step (the radial projection neither reads nor keeps it).
+#[derive(Clone, Debug)]
+pub(crate) struct Inside<N>
+where
+    N: Dim,
+    DefaultAllocator: Allocator<N> + Allocator<N, N>,
+{
+    centres: OVector<bool, N>,
+    spreads: OVector<bool, N>,
+    /// Entry `(i, j)` is column ω_ij.
+    credits: OMatrix<bool, N, N>,
+}
+
+impl<N> Inside<N>
+where
+    N: DimMul<N>,
+    DefaultAllocator: Allocator<N> + Allocator<N, N>,
+{
+    /// The columns of `theta` inside `bounds`.
+    pub(crate) fn of<T, M>(theta: &Parameters<T, N, M>, bounds: &Bounds<T>) -> Self
+    where
+        T: Real,
+        M: Dim,
+        DefaultAllocator: Allocator<M, N> + Allocator<M, DimProd<N, N>>,
+    {
+        let n = N::from_usize(theta.subsystems());
+        let column_inside = |values: &[T], bound: T| values.iter().all(|v| v.abs() <= bound);
+        let m = theta.rules();
+        Self {
+            centres: OVector::from_fn_generic(n, U1, |i, _| {
+                column_inside(layer_column(theta.theta_c.as_slice(), m, i), bounds.centres)
+            }),
+            spreads: OVector::from_fn_generic(n, U1, |i, _| {
+                column_inside(layer_column(theta.theta_a.as_slice(), m, i), bounds.spreads)
+            }),
+            credits: OMatrix::from_fn_generic(n, n, |i, j| {
+                column_inside(theta.credits(i, j).unwrap_or(&[]), bounds.credits)
+            }),
+        }
+    }
 }
 
 /// The distance from `θ` to the box `|θ_k| ≤ bound_k`, squared, accumulated component by component.
@@ -189,7 +257,7 @@ where
 /// One forward-Euler step of the whole update law (34), with the deadzone (36) already passed: θ̇_i = R_i⁻¹ w_i σ_i
 /// with `w_i = (−a_i, s_i, a_i u_1, …, a_i u_n)`, projected by the design's [`Projection`], and in the symmetric
 /// variant (39) the mean of the rates of ω_ij and ω_ji written to both. `radial` is the workspace of the radial
-/// factors. Returns the number of components the projection acted on.
+/// factors, `inside` the columns inside the box (see [`Inside`]), kept up to date. Returns the number of components the projection acted on.
 ///
 /// Atomic: every rate constant (`R⁻¹ σ_i`, `R⁻¹ u_j σ_i`) and radial factor is checked before the first write,
 /// against a quarter of the scalar's range, so that no rate, radial correction or symmetric sum can overflow and
@@ -203,6 +271,7 @@ pub(crate) fn update<T, N, P, K, L, M>(
     theta: &mut Parameters<T, N, M>,
     signals: &Signals<'_, T, N>,
     radial: &mut OVector<T, N>,
+    inside: &mut Inside<N>,
     dt: T,
 ) -> Result<usize>
 where
@@ -260,9 +329,11 @@ where
                 projected += radial_step(value, rate - factor * *value, limit_c, dt);
             }
         } else {
+            // A firing strength is at most 1, so |k a_j| ≤ |k|.
             let k = gain_c * sigma;
             let rates = a.iter().map(|&aj| k * aj);
-            projected += step_all_componentwise(values, rates, b.centres, layer, dt);
+            let flag = inside.centres.get_mut(i);
+            projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.centres, layer, dt));
         }
         if d.adapt_spreads {
             let s = layer_column(spreads, m, column(i));
@@ -272,9 +343,15 @@ where
                     projected += radial_step(value, rate - factor * *value, limit_a, dt);
                 }
             } else {
+                // The spread regressor has no bound for every shape (TYPE III, b < 1): no rate bound is
+                // claimed, and the column always takes the projected form.
                 let k = gain_a * sigma;
                 let rates = s.iter().map(|&sj| k * sj);
-                projected += step_all_componentwise(spread_values, rates, b.spreads, layer, dt);
+                let unbounded = T::max_value().unwrap_or_else(T::one);
+                let flag = inside.spreads.get_mut(i);
+                projected += flag.map_or(0, |f| {
+                    step_column(spread_values, rates, unbounded, f, b.spreads, layer, dt)
+                });
             }
         }
     }
@@ -302,7 +379,8 @@ where
                 } else {
                     let k = g_ij * u_j * s_i;
                     let rates = a_i.iter().map(|&a| k * a);
-                    projected += step_all_componentwise(values, rates, b.credits, layer, dt);
+                    let flag = inside.credits.get_mut((i, j));
+                    projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.credits, layer, dt));
                 }
                 continue;
             }
@@ -324,7 +402,14 @@ where
             } else {
                 let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
                 let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
-                projected += step_all_componentwise(values, rates, b.credits, layer, dt);
+                let rate_bound = k_ij.abs() + k_ji.abs();
+                if let Some(flag) = inside.credits.get_mut((i, j)) {
+                    projected += step_column(values, rates, rate_bound, flag, b.credits, layer, dt);
+                    let flag = *flag;
+                    if let Some(mirrored) = inside.credits.get_mut((j, i)) {
+                        *mirrored = flag;
+                    }
+                }
             }
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
@@ -456,13 +541,15 @@ mod tests {
     fn componentwise_step_never_leaves_the_widened_box() {
         let mut theta = [1.9];
         for _ in 0..100 {
-            step_all_componentwise(&mut theta, [50.0].into_iter(), 2.0, 0.05, 0.01);
+            let mut inside = theta[0] <= 2.0;
+            step_column(&mut theta, [50.0].into_iter(), 50.0, &mut inside, 2.0, 0.05, 0.01);
+            assert_eq!(inside, theta[0] <= 2.0);
         }
         assert!(theta[0] <= 2.05 && theta[0] > 2.0);
         // Inward motion is never slowed.
         let before = theta[0];
         assert_eq!(
-            step_all_componentwise(&mut theta, [-1.0].into_iter(), 2.0, 0.05, 0.01),
+            step_column(&mut theta, [-1.0].into_iter(), 1.0, &mut false, 2.0, 0.05, 0.01),
             0
         );
         assert_eq!(theta[0], before - 0.01);

@@ -13,7 +13,7 @@
 
 use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
 
-use crate::adaptation::{self, Signals};
+use crate::adaptation::{self, Inside, Signals};
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
@@ -102,6 +102,8 @@ where
 {
     design: Design<T, N, P, K, L, M>,
     parameters: Parameters<T, N, M>,
+    /// Which columns of the parameters lie inside the box M, updated with them.
+    inside: Inside<N>,
     frozen: bool,
     counters: Counters,
     /// θa or its adaptation is nonzero: the spread regressor s_i must be computed.
@@ -153,8 +155,10 @@ where
         let n = N::from_usize(design.subsystems());
         let p = P::from_usize(design.order());
         let m = M::from_usize(design.rules());
+        let zeros = Parameters::zeros(n, m);
         let mut controller = Self {
-            parameters: Parameters::zeros(n, m),
+            inside: Inside::of(&zeros, &design.bounds),
+            parameters: zeros,
             frozen: false,
             counters: Counters::default(),
             spreads_active: design.adapt_spreads,
@@ -214,6 +218,7 @@ where
             ));
         }
         self.spreads_active = d.adapt_spreads || parameters.theta_a.iter().any(|&v| v != T::zero());
+        self.inside = Inside::of(&parameters, &d.bounds);
         self.parameters = parameters;
         Ok(())
     }
@@ -397,7 +402,14 @@ where
                 u: &self.next_u,
                 sigma,
             };
-            adaptation::update(&self.design, &mut self.parameters, &signals, &mut self.radial, dt)?
+            adaptation::update(
+                &self.design,
+                &mut self.parameters,
+                &signals,
+                &mut self.radial,
+                &mut self.inside,
+                dt,
+            )?
         } else {
             0
         };
