@@ -265,7 +265,11 @@ where
 ///
 /// # Errors
 /// [`crate::Error::Overflow`] naming the rate, with the parameters unchanged.
-#[inline(always)]
+#[cfg_attr(not(feature = "std"), inline(always))]
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
 pub(crate) fn update<T, N, P, K, L, M>(
     design: &Design<T, N, P, K, L, M>,
     theta: &mut Parameters<T, N, M>,

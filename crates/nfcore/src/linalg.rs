@@ -82,9 +82,33 @@ where
 /// The dot product `x · y` of two `M`-vectors given as slices, summed in exactly the order of nalgebra's
 /// `Matrix::dot` for an `M × 1` column (so results agree bit for bit), but over slices, which vectorises:
 /// eight running sums over the 8-blocks, combined as (0+4), (1+5), (2+6), (3+7), then the remainder in turn;
-/// nalgebra's own special cases for `M` fixed at 2, 3 and 4.
+/// nalgebra's own special cases for `M` fixed at 2, 3 and 4. With `std`, vectors of [`WIDE`] or more entries
+/// take a copy compiled for AVX2 and AVX-512 as well, chosen at run time (the same operations in the same order:
+/// the same bits); shorter ones stay inline, where a dispatched call would cost more than it saves.
 #[inline(always)]
 pub(crate) fn dot<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
+    if cfg!(feature = "std") && x.len() >= WIDE {
+        dot_dispatched::<T, M>(x, y)
+    } else {
+        dot_kernel::<T, M>(x, y)
+    }
+}
+
+/// The length from which [`dot`] dispatches at run time.
+const WIDE: usize = 64;
+
+/// [`dot_kernel`], compiled for the CPU found at run time.
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
+fn dot_dispatched<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
+    dot_kernel::<T, M>(x, y)
+}
+
+/// The summation of [`dot`].
+#[inline(always)]
+fn dot_kernel<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
     match (M::try_to_usize(), x, y) {
         (Some(2), [x0, x1], [y0, y1]) => return *x0 * *y0 + *x1 * *y1,
         (Some(3), [x0, x1, x2], [y0, y1, y2]) => return *x0 * *y0 + *x1 * *y1 + *x2 * *y2,
