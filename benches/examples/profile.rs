@@ -3,31 +3,69 @@
 //!
 //! `valgrind --tool=callgrind --toggle-collect='*drive*' target/release/examples/profile robot 1000`
 //!
-//! Arguments: `pendulum` or `robot`, the number of steps, and `deadzone` to take the states inside the deadzone.
+//! Arguments: `pendulum` or `robot`, the number of steps, then `deadzone` to take the states inside the deadzone
+//! and `dyn` for the runtime-size (`Dyn`) copy of the controller, in any order.
 
 use std::hint::black_box;
 
-use nfbench::{pendulum_instants, robot_instants, split};
+use nalgebra::Dyn;
+
+use nfbench::{DynController, pendulum_instants, robot_instants, split, to_dyn};
 use nfpaper::{pendulum, robot};
 
 fn main() -> Result<(), nfcore::Error> {
     let args: Vec<String> = std::env::args().collect();
     let which = args.get(1).map_or("robot", String::as_str);
     let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1000);
-    let inside = args.get(3).is_some_and(|s| s == "deadzone");
+    let inside = args.iter().skip(3).any(|s| s == "deadzone");
+    let runtime = args.iter().skip(3).any(|s| s == "dyn");
     let sum = if which == "pendulum" {
-        let mut ctrl = pendulum::controller::<f64>(0)?;
-        let (adapting, deadzone) = split(&ctrl, &pendulum_instants(0, 20)?)?;
-        let points = if inside { deadzone } else { adapting };
-        drive(&mut ctrl, &points, steps)?
+        measure(
+            pendulum::controller::<f64>(0)?,
+            &pendulum_instants(0, 20)?,
+            steps,
+            inside,
+            runtime,
+        )?
     } else {
-        let mut ctrl = robot::controller::<f64>(robot::DEADZONES[0], 0)?;
-        let (adapting, deadzone) = split(&ctrl, &robot_instants(robot::DEADZONES[0], 0, 20)?)?;
-        let points = if inside { deadzone } else { adapting };
-        drive(&mut ctrl, &points, steps)?
+        let d0 = robot::DEADZONES[0];
+        measure(
+            robot::controller::<f64>(d0, 0)?,
+            &robot_instants(d0, 0, 20)?,
+            steps,
+            inside,
+            runtime,
+        )?
     };
     println!("{which}: {steps} steps, sum of u {sum}");
     Ok(())
+}
+
+/// Steps `ctrl` (or its runtime-size copy) through the adapting or the deadzone states of `instants`.
+fn measure<N, P, K, L, M>(
+    ctrl: nfcore::Controller<f64, N, P, K, L, M>,
+    instants: &[nfbench::Instant],
+    steps: usize,
+    inside: bool,
+    runtime: bool,
+) -> Result<f64, nfcore::Error>
+where
+    N: nalgebra::DimMul<N>,
+    P: nalgebra::Dim,
+    K: nalgebra::Dim,
+    L: nalgebra::Dim,
+    M: nalgebra::Dim,
+    nalgebra::DefaultAllocator: nfcore::dims::ControllerAllocator<N, P, K, L, M>,
+{
+    if runtime {
+        let mut ctrl: DynController<f64> = to_dyn(&ctrl)?;
+        let (adapting, deadzone) = split::<f64, Dyn, Dyn, Dyn, Dyn, Dyn>(&ctrl, instants)?;
+        drive::<f64, Dyn, Dyn, Dyn, Dyn, Dyn>(&mut ctrl, if inside { &deadzone } else { &adapting }, steps)
+    } else {
+        let mut ctrl = ctrl;
+        let (adapting, deadzone) = split(&ctrl, instants)?;
+        drive(&mut ctrl, if inside { &deadzone } else { &adapting }, steps)
+    }
 }
 
 /// The measured loop, kept out of line so that callgrind can count it alone.

@@ -19,7 +19,7 @@ use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
 use crate::estimate::{f_hat, g_hat_entry, layer_column, strength_column};
 use crate::fsrca::lmom_location;
-use crate::linalg::solve_in_place;
+use crate::linalg::{dot, solve_in_place};
 use crate::parameters::Parameters;
 use crate::real::Real;
 use crate::step_options::{Hold, Saturation, StepOptions, check_limits, limit};
@@ -359,24 +359,33 @@ where
 
         // σ_i = bᵀ P_i e_i (the last row of P_i) and V = ½ Σ e_iᵀ P_i e_i.
         let mut lyapunov = T::zero();
-        for ((sigma, e), pm) in self
+        let p = d.order();
+        for (i, (sigma, pm)) in self
             .next_sigma
+            .as_mut_slice()
             .iter_mut()
-            .zip(self.error.column_iter())
             .zip(d.riccati.iter())
+            .enumerate()
         {
-            // P_i e_i into a buffer: `pm * e` would allocate for runtime sizes.
-            pm.mul_to(&e, &mut self.pe);
-            *sigma = self.pe.as_slice().last().copied().unwrap_or_else(T::zero);
-            lyapunov += e.dot(&self.pe) * T::lit(0.5);
+            // P_i e_i over slices into a buffer, column by column in the order of nalgebra's `mul_to` (the same
+            // bits); `pm * e` would allocate, and nalgebra's views cost a loop per entry, for runtime sizes.
+            let e = layer_column(self.error.as_slice(), p, i);
+            let pe = self.pe.as_mut_slice();
+            for (c, (&ec, column)) in e.iter().zip(pm.as_slice().chunks_exact(p.max(1))).enumerate() {
+                for (out, &entry) in pe.iter_mut().zip(column) {
+                    *out = if c == 0 { ec * entry } else { ec * entry + *out };
+                }
+            }
+            *sigma = pe.last().copied().unwrap_or_else(T::zero);
+            lyapunov += dot::<T, P>(e, pe) * T::lit(0.5);
         }
-        if !self.next_sigma.iter().all(|s| s.is_finite()) {
+        if !self.next_sigma.as_slice().iter().all(|s| s.is_finite()) {
             return Err(Error::Overflow("sigma = b^T P e"));
         }
         if !lyapunov.is_finite() {
             return Err(Error::Overflow("Lyapunov function V = 1/2 e^T P e"));
         }
-        let in_deadzone = d.deadzone.holds(self.next_sigma.iter());
+        let in_deadzone = d.deadzone.holds(self.next_sigma.as_slice());
         // A paused subsystem adapts with σ_i = 0; with every one paused nothing changes.
         let pause = saturated > 0 && options.saturation == Saturation::PauseChannel;
         let pause_all =
@@ -488,9 +497,10 @@ where
 
     fn check_inputs(&self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<()> {
         self.check_sizes(x, reference)?;
-        all_finite("x", x.iter())?;
-        all_finite("reference trajectory", reference.trajectory.iter())?;
-        all_finite("reference feedforward", reference.feedforward.iter())?;
+        // Over slices: nalgebra's matrix iterators do not reduce to a plain loop for runtime sizes.
+        all_finite("x", x.as_slice())?;
+        all_finite("reference trajectory", reference.trajectory.as_slice())?;
+        all_finite("reference feedforward", reference.feedforward.as_slice())?;
         Ok(())
     }
 
@@ -523,8 +533,15 @@ where
         let theta = &self.parameters;
         let m = d.rules();
         let n = d.subsystems();
-        self.error.copy_from(x);
-        self.error -= &reference.trajectory;
+        for ((e, &xv), &rv) in self
+            .error
+            .as_mut_slice()
+            .iter_mut()
+            .zip(x.as_slice())
+            .zip(reference.trajectory.as_slice())
+        {
+            *e = xv - rv;
+        }
         let strengths = working_mut(&mut self.strengths, self.live);
 
         let state = x.as_slice();
@@ -557,21 +574,22 @@ where
                 )
             });
             let f_hat = f_hat::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a, spread_term);
-            let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
+            let p = d.order();
+            let alpha = layer_column(d.alpha.as_slice(), p, i);
+            let e = layer_column(self.error.as_slice(), p, i);
+            let r = reference.feedforward[i] - dot::<T, P>(alpha, e);
             let rhs = f_hat + r;
             // One test on the hot path; which term overflowed is found only when one did (e enters r).
             if !rhs.is_finite() {
-                return Err(Error::Overflow(
-                    if !self.error.column(i).iter().all(|v| v.is_finite()) {
-                        "tracking error e = x - reference trajectory"
-                    } else if !r.is_finite() {
-                        "r = y_d^(p) - alpha . e of (24)"
-                    } else if !f_hat.is_finite() {
-                        "f^ of (25)"
-                    } else {
-                        "f^ + r of (32)"
-                    },
-                ));
+                return Err(Error::Overflow(if !e.iter().all(|v| v.is_finite()) {
+                    "tracking error e = x - reference trajectory"
+                } else if !r.is_finite() {
+                    "r = y_d^(p) - alpha . e of (24)"
+                } else if !f_hat.is_finite() {
+                    "f^ of (25)"
+                } else {
+                    "f^ + r of (32)"
+                }));
             }
             self.rhs[i] = rhs;
             for j in 0..n {
@@ -583,7 +601,7 @@ where
                 self.g_hat[(i, j)] = g_hat_entry::<T, M>(omega, a, i == j);
             }
         }
-        if !self.g_hat.iter().all(|g| g.is_finite()) {
+        if !self.g_hat.as_slice().iter().all(|g| g.is_finite()) {
             return Err(Error::Overflow("decoupling matrix G^ of (27), (30)"));
         }
         let intervention = if supervise {
@@ -599,7 +617,7 @@ where
         if !solve_in_place(&mut self.g_hat, &mut self.next_u) {
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));
         }
-        if !self.next_u.iter().all(|v| v.is_finite()) {
+        if !self.next_u.as_slice().iter().all(|v| v.is_finite()) {
             return Err(Error::Overflow("control u = G^-1 (f^ + r) of (32)"));
         }
         Ok(intervention)
