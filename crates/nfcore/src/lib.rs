@@ -95,6 +95,7 @@ pub mod design;
 pub mod dims;
 pub mod error;
 pub mod fsrca;
+pub mod grid;
 #[cfg(feature = "alloc")]
 pub mod init;
 mod linalg;
@@ -104,6 +105,9 @@ pub mod real;
 pub mod riccati;
 pub mod rule_base;
 pub mod supervisor;
+
+/// nalgebra, the crate's matrix library, at the version its types use (`nfcore::nalgebra::Const`, …).
+pub use nalgebra;
 
 pub use adaptation::{Bounds, Deadzone, Projection};
 pub use controller::{Cascade, Controller, Counters, Reference, StepReport};
