@@ -52,6 +52,8 @@ pub enum Error {
     NoRuleFired,
     /// A setting contradicts another one; the text says which and why.
     Inconsistent(&'static str),
+    /// A required argument of a builder was never set (it has no default).
+    Missing(&'static str),
 }
 
 impl fmt::Display for Error {
@@ -73,6 +75,7 @@ impl fmt::Display for Error {
             Error::NoConvergence(name) => write!(f, "{name} did not converge"),
             Error::NoRuleFired => write!(f, "no rule fires for this input (all firing strengths are zero)"),
             Error::Inconsistent(why) => write!(f, "inconsistent settings: {why}"),
+            Error::Missing(name) => write!(f, "`{name}` is required (it has no default)"),
         }
     }
 }

@@ -89,6 +89,7 @@
 extern crate alloc;
 
 pub mod adaptation;
+pub mod builder;
 pub mod controller;
 pub mod defaults;
 pub mod design;
@@ -110,8 +111,10 @@ pub mod supervisor;
 pub use nalgebra;
 
 pub use adaptation::{Bounds, Deadzone, Projection};
+pub use builder::DesignBuilder;
 pub use controller::{Cascade, Controller, Counters, Reference, StepReport};
 pub use design::{Design, Gains, Settings};
+pub use dims::ControllerAllocator;
 pub use error::{Error, Result};
 pub use fsrca::{FuzzySystem, OutputGrid};
 pub use membership::{LrSet, Membership, Shape};
