@@ -37,13 +37,16 @@ where
     pub feedforward: OVector<T, N>,
 }
 
-/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing).
+/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing; with
+/// fixed sizes [`StepReport::telemetry`] copies it into an owned [`crate::Telemetry`]).
 #[derive(Debug)]
-pub struct StepReport<'a, T, N>
+pub struct StepReport<'a, T, N, P>
 where
     T: Real,
     N: Dim,
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+    P: Dim,
+    DefaultAllocator:
+        nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<N, N> + nalgebra::allocator::Allocator<P, N>,
 {
     /// The control `u` of (32), to apply until the next step.
     pub u: &'a OVector<T, N>,
@@ -59,6 +62,14 @@ where
     pub supervisor: Intervention<T>,
     /// `V = ½ Σ e_iᵀ P_i e_i`, the error part of the Lyapunov function (45)-(46).
     pub lyapunov: T,
+    /// The tracking error: column `i` is `e_i = x_i − (y_id, …, y_id^(p−1))`.
+    pub error: &'a OMatrix<T, P, N>,
+    /// `f̂_i`, the estimate of `f_i` (25), (27).
+    pub f_hat: &'a OVector<T, N>,
+    /// `Ĝ` after the supervisor, the matrix (32) was solved with.
+    pub g_hat: &'a OMatrix<T, N, N>,
+    /// `r_i = y_id^(p) − α_i · e_i` (24).
+    pub r: &'a OVector<T, N>,
 }
 
 /// Running totals since construction or the last [`Controller::reset_counters`].
@@ -108,6 +119,10 @@ where
     u: OVector<T, N>,
     sigma: OVector<T, N>,
     radial: OVector<T, N>,
+    /// For the step's report: f̂, r and Ĝ after the supervisor (`g_hat` is factorised in place by the solve).
+    f_hat: OVector<T, N>,
+    r: OVector<T, N>,
+    g_supervised: OMatrix<T, N, N>,
 }
 
 impl<T, N, P, K, L, M> Controller<T, N, P, K, L, M>
@@ -144,6 +159,9 @@ where
             u: OVector::zeros_generic(n, nalgebra::U1),
             sigma: OVector::zeros_generic(n, nalgebra::U1),
             radial: OVector::zeros_generic(n, nalgebra::U1),
+            f_hat: OVector::zeros_generic(n, nalgebra::U1),
+            r: OVector::zeros_generic(n, nalgebra::U1),
+            g_supervised: OMatrix::zeros_generic(n, n),
             design,
         };
         controller.set_parameters(parameters)?;
@@ -286,7 +304,7 @@ where
         x: &OMatrix<T, P, N>,
         reference: &Reference<T, P, N>,
         dt: T,
-    ) -> Result<StepReport<'_, T, N>> {
+    ) -> Result<StepReport<'_, T, N, P>> {
         self.check_inputs(x, reference)?;
         positive("dt", dt)?;
         let supervisor = self.control_law(x, reference, true)?;
@@ -323,6 +341,10 @@ where
             projected,
             supervisor,
             lyapunov,
+            error: &self.error,
+            f_hat: &self.f_hat,
+            g_hat: &self.g_supervised,
+            r: &self.r,
         })
     }
 
@@ -400,6 +422,12 @@ where
             }
             let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
             self.rhs[i] = f_hat + r;
+            if let Some(slot) = self.f_hat.get_mut(i) {
+                *slot = f_hat;
+            }
+            if let Some(slot) = self.r.get_mut(i) {
+                *slot = r;
+            }
             for j in 0..n {
                 if d.symmetric && j < i {
                     self.g_hat[(i, j)] = self.g_hat[(j, i)];
@@ -418,6 +446,7 @@ where
                 coupling_scale: T::one(),
             }
         };
+        self.g_supervised.copy_from(&self.g_hat);
         self.u.copy_from(&self.rhs);
         if !solve_in_place(&mut self.g_hat, &mut self.u) || !self.u.iter().all(|v| v.is_finite()) {
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));

@@ -106,6 +106,7 @@ pub mod real;
 pub mod riccati;
 pub mod rule_base;
 pub mod supervisor;
+pub mod telemetry;
 
 /// nalgebra, the crate's matrix library, at the version its types use (`nfcore::nalgebra::Const`, …).
 pub use nalgebra;
@@ -122,3 +123,4 @@ pub use parameters::Parameters;
 pub use real::Real;
 pub use rule_base::GridRuleBase;
 pub use supervisor::{Intervention, Supervisor};
+pub use telemetry::Telemetry;
