@@ -130,8 +130,8 @@ def test_defaults_track_best_and_the_docs_quote_the_runs() -> None:
     # The README shows the example's output for the defaults and for the old Python defaults.
     section = rust_section()
     for variant in (VARIANTS[0], VARIANTS[3]):
-        command = " ".join(["cargo run -q -p nfcore --example readme_plant", *(["--"] if example_args(*variant) else [])])
-        command = " ".join([command, *example_args(*variant)])
+        args = example_args(*variant)
+        command = " ".join(["cargo run -q -p nfcore --example readme_plant", *(["--", *args] if args else [])])
         printed = re.search(re.escape(command) + r"\n# rms_error_last_5s (\S+)", section)
         assert printed is not None, f"the README does not show the output of `{command}`"
         assert abs(float(printed.group(1)) - rms[variant]) < 1e-9

@@ -3,10 +3,11 @@
 //!
 //! `main` builds the controller and moves it into the `static`; the interrupt handler borrows it inside a
 //! critical section (on a single-core Cortex-M the `cortex-m` crate's `critical-section-single-core` feature
-//! provides the implementation; on the host, `critical-section`'s `std` feature). The `static` costs
-//! `size_of::<Tracker>()` plus a few bytes of RAM, and as much flash for its initial value when `None` is not
-//! all zero bytes (then it lives in `.data`, not `.bss`); the `firmware_loop` example's controller in `main`'s
-//! frame costs neither, so prefer that where the loop runs in `main`.
+//! provides the implementation; on the host, `critical-section`'s `std` feature). The `static` lives in
+//! `.data`, not `.bss`, because `None` is not all zero bytes (it is stored in a niche of the controller): for
+//! this controller on `thumbv7em-none-eabihf` that is 992 B of RAM and the same again of flash for its initial
+//! image (`llvm-nm -S` on a release build). The `firmware_loop` example's controller in `main`'s frame costs
+//! neither (984 B of stack instead), so prefer that where the loop runs in `main`.
 //!
 //! ```sh
 //! cargo run -q -p nfcore --example firmware_interrupt

@@ -62,14 +62,7 @@ pub const fn rules(counts: &[usize]) -> usize {
 #[macro_export]
 macro_rules! controller_type {
     ($t:ty, subsystems = $n:expr, order = $p:expr, labels = [$($l:expr),+ $(,)?] $(,)?) => {
-        $crate::Controller<
-            $t,
-            $crate::nalgebra::Const<{ $n }>,
-            $crate::nalgebra::Const<{ $p }>,
-            $crate::nalgebra::Const<{ $crate::grid::inputs(&[$($l),+]) }>,
-            $crate::nalgebra::Const<{ $crate::grid::labels(&[$($l),+]) }>,
-            $crate::nalgebra::Const<{ $crate::grid::rules(&[$($l),+]) }>,
-        >
+        $crate::__grid_sized!(Controller, $t, $n, $p, [$($l),+])
     };
 }
 
@@ -81,7 +74,17 @@ macro_rules! controller_type {
 #[macro_export]
 macro_rules! design_type {
     ($t:ty, subsystems = $n:expr, order = $p:expr, labels = [$($l:expr),+ $(,)?] $(,)?) => {
-        $crate::Design<
+        $crate::__grid_sized!(Design, $t, $n, $p, [$($l),+])
+    };
+}
+
+/// `$name<T, Const<N>, Const<P>, K, L, M>` with K, L and M derived from the label counts; behind
+/// [`controller_type!`](crate::controller_type) and [`design_type!`](crate::design_type).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __grid_sized {
+    ($name:ident, $t:ty, $n:expr, $p:expr, [$($l:expr),+]) => {
+        $crate::$name<
             $t,
             $crate::nalgebra::Const<{ $n }>,
             $crate::nalgebra::Const<{ $p }>,

@@ -128,13 +128,14 @@
 //!
 //! With `Const` sizes a [`Controller`] is a plain value of fixed size: no allocator is involved. Build it at
 //! start-up and own it in `main`'s stack frame: no `static`, no `Option` or cell, no `unsafe`, and nothing in
-//! `.data` or `.bss` (the controller below is `size_of::<Tracker>()` bytes of stack, about 1 kB in `f32`). A
-//! controller stepped from an interrupt handler lives in a
+//! `.data` or `.bss` (the controller is `size_of::<Tracker>()` bytes of stack: about 1 kB for the README's
+//! 25-rule controller in `f32` on thumbv7em). A controller stepped from an interrupt handler lives in a
 //! `static CONTROLLER: critical_section::Mutex<RefCell<Option<Tracker>>>` instead (the `firmware_interrupt`
-//! example). [`StepReport::telemetry`] copies a step's report into an owned, `Copy` [`Telemetry`] (e, f̂, Ĝ,
-//! r, u, σ, V, the deadzone, the supervisor) to log or send while the controller steps on. A loop in the shape of
-//! firmware (the `firmware_loop` example is the same with the README's plant): one subsystem of order 2, three
-//! labels on each of (x, ẋ), 9 rules, on the double integrator `ẍ = u` as a stand-in for the plant.
+//! example), which puts it in `.data`: its size in RAM, and as much flash for the initial image.
+//! [`StepReport::telemetry`] copies a step's report into an owned, `Copy` [`Telemetry`] (e, f̂, Ĝ, r, u, σ, V,
+//! the deadzone, the supervisor) to log or send while the controller steps on. A loop in the shape of firmware
+//! (the `firmware_loop` example is the same with the README's plant): one subsystem of order 2, three labels on
+//! each of (x, ẋ), 9 rules, on the double integrator `ẍ = u` as a stand-in for the plant.
 //!
 //! ```
 //! use nfcore::nalgebra::{Vector1, Vector2};
