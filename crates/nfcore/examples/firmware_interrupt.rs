@@ -16,7 +16,7 @@
 use core::cell::RefCell;
 
 use critical_section::Mutex;
-use nfcore::nalgebra::{Vector1, Vector2};
+use nfcore::nalgebra::{ComplexField, Vector1, Vector2};
 use nfcore::{Design, GridRuleBase, Membership, Reference, Shape};
 
 /// The README's controller in `f32`: one subsystem of order 2, 5 labels on each of (y, ẏ), 25 rules.
@@ -46,7 +46,8 @@ fn tracker() -> nfcore::Result<Tracker> {
 /// before start-up or on a step error.
 fn on_timer_tick(k: u32, y: f32, v: f32) -> f32 {
     let t = k as f32 * DT;
-    let (s, c) = t.sin_cos();
+    // nalgebra's ComplexField: libm under `no_std`, so the handler compiles for a thumb target as it is.
+    let (s, c) = ComplexField::sin_cos(t);
     let target = Reference {
         trajectory: Vector2::new(0.5 * s, 0.5 * c),
         feedforward: Vector1::new(-0.5 * s),

@@ -11,7 +11,7 @@
 //! cargo run -q -p nfcore --example firmware_loop
 //! ```
 
-use nfcore::nalgebra::{Vector1, Vector2};
+use nfcore::nalgebra::{ComplexField, Vector1, Vector2};
 use nfcore::{Design, GridRuleBase, Membership, Reference, Shape, Telemetry};
 
 /// The README's controller in `f32`: one subsystem of order 2, 5 labels on each of (y, ẏ), 25 rules.
@@ -37,26 +37,26 @@ fn tracker() -> nfcore::Result<Tracker> {
         .controller()
 }
 
-fn main() -> Result<(), nfcore::Error> {
-    // Start-up.
-    let mut controller = tracker()?;
-    let mut log = [Telemetry::<f32, 1, 2>::default(); LOG];
-    let mut faults = 0u32;
+/// The control loop, `ticks` periods: only `core` and nfcore (the math through nalgebra's `ComplexField`, which
+/// is libm under `no_std`), so this function compiles for `thumbv7em-none-eabihf` as it is. Returns the
+/// number of steps that failed.
+fn control_loop(controller: &mut Tracker, log: &mut [Telemetry<f32, 1, 2>; LOG], ticks: u32) -> u32 {
+    let mut faults = 0;
     // The plant stand-in's state (on a board: the sensors).
     let (mut y, mut v) = (0.2_f32, 0.0_f32);
-
-    // The loop: once per timer tick; here 20 s at 1 kHz.
-    for k in 0..20_000u32 {
+    for k in 0..ticks {
         let t = k as f32 * DT;
-        let (s, c) = t.sin_cos();
+        let (s, c) = ComplexField::sin_cos(t);
         let target = Reference {
             trajectory: Vector2::new(0.5 * s, 0.5 * c),
             feedforward: Vector1::new(-0.5 * s),
         };
         let u = match controller.step(&Vector2::new(y, v), &target, DT) {
             Ok(report) => {
-                // An owned copy: the controller is not borrowed past this line.
-                log[k as usize % LOG] = report.telemetry();
+                // An owned copy: the controller is not borrowed past this statement.
+                if let Some(entry) = log.get_mut(k as usize % LOG) {
+                    *entry = report.telemetry();
+                }
                 report.u[0]
             }
             // A non-finite measurement or a singular Ĝ: hold the actuator at a safe value, keep looping.
@@ -66,11 +66,22 @@ fn main() -> Result<(), nfcore::Error> {
             }
         };
         // Apply u for one period: here, integrate the stand-in plant ÿ = −3 sin y − 0.5 ẏ + (1.5 + 0.5 cos y) u.
-        v += (-3.0 * y.sin() - 0.5 * v + (1.5 + 0.5 * y.cos()) * u) * DT;
+        let (sin_y, cos_y) = ComplexField::sin_cos(y);
+        v += (-3.0 * sin_y - 0.5 * v + (1.5 + 0.5 * cos_y) * u) * DT;
         y += v * DT;
     }
+    faults
+}
 
-    let last = log[(20_000 - 1) % LOG];
+fn main() -> Result<(), nfcore::Error> {
+    // Start-up: the controller and its log live in this frame for the whole run.
+    let mut controller = tracker()?;
+    let mut log = [Telemetry::<f32, 1, 2>::default(); LOG];
+    // On a board the loop runs for ever; here 20 s at 1 kHz.
+    const TICKS: u32 = 20_000;
+    let faults = control_loop(&mut controller, &mut log, TICKS);
+
+    let last = log[(TICKS as usize - 1) % LOG];
     let counters = controller.counters();
     println!(
         "size_of::<Tracker>() = {} B on this target; Telemetry<f32, 1, 2> = {} B",

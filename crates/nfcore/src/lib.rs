@@ -138,7 +138,7 @@
 //! each of (x, ẋ), 9 rules, on the double integrator `ẍ = u` as a stand-in for the plant.
 //!
 //! ```
-//! use nfcore::nalgebra::{Vector1, Vector2};
+//! use nfcore::nalgebra::{ComplexField, Vector1, Vector2};
 //! use nfcore::{Design, GridRuleBase, Membership, Reference, Shape, Telemetry};
 //!
 //! /// One subsystem of order 2, 2 rule inputs of 3 labels each: 6 labels, 9 rules.
@@ -162,7 +162,7 @@
 //!     let mut last = Telemetry::<f32, 1, 2>::default();
 //!     // Firmware loops for ever, once per timer tick; here 5 s at 1 kHz.
 //!     for _ in 0..5000 {
-//!         let (s, c) = (0.5 * t).sin_cos();
+//!         let (s, c) = ComplexField::sin_cos(0.5 * t); // libm under `no_std`
 //!         let target = Reference {
 //!             trajectory: Vector2::new(0.3 * s, 0.15 * c),
 //!             feedforward: Vector1::new(-0.075 * s),
