@@ -1,10 +1,12 @@
-"""``python -m neurofuzzy bench``: the numpy twin reproduces Controller.step, and a quick run reports every
-measurement. No assertion is made on any time beyond its being positive."""
+"""The Python benchmark (``benches/python``): its numpy twin reproduces Controller.step (an independent oracle of
+the step), and ``python -m neurofuzzy bench --quick`` reports every measurement. No assertion is made on any time
+beyond its being positive."""
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -13,18 +15,24 @@ import numpy as np
 import pytest
 
 import neurofuzzy as nf
-from neurofuzzy import bench, paper
-from neurofuzzy.__main__ import main
+from neurofuzzy import paper
+from neurofuzzy.__main__ import find_benchmark, main
+
+ROOT = Path(__file__).resolve().parents[1]
+# The benchmark and its numpy twin are not in the installed package: they sit with the benches.
+sys.path.insert(0, str(ROOT / "benches" / "python"))
+import numpy_twin  # noqa: E402
+import pybench  # noqa: E402
 
 TOLERANCE = 1e-9
 
-SETUPS: dict[str, tuple[Callable[[], nf.Controller], Callable[[nf.Controller], bench.NumpyController], Any]] = {
-    "pendulum": (paper.pendulum_controller, bench.numpy_pendulum, paper.pendulum_plant()),
-    "robot": (paper.robot_controller, bench.numpy_robot, paper.robot_plant()),
+SETUPS: dict[str, tuple[Callable[[], nf.Controller], Callable[[nf.Controller], numpy_twin.NumpyController], Any]] = {
+    "pendulum": (paper.pendulum_controller, numpy_twin.numpy_pendulum, paper.pendulum_plant()),
+    "robot": (paper.robot_controller, numpy_twin.numpy_robot, paper.robot_plant()),
 }
 
 
-def assert_same_steps(controller: nf.Controller, twin: bench.NumpyController, plant: Any, steps: int) -> list[Any]:
+def assert_same_steps(controller: nf.Controller, twin: numpy_twin.NumpyController, plant: Any, steps: int) -> list[Any]:
     """Runs both on the closed loop (the plant driven by the Controller's u) and compares every step."""
     x = np.asarray(plant.initial_state(), dtype=np.float64)
     reports = []
@@ -99,8 +107,8 @@ def test_numpy_step_inside_the_deadzone_changes_nothing() -> None:
 
 
 def test_measure_reports_positive_times_and_quartiles() -> None:
-    settings = bench.Settings(repeats=5, batch_s=1e-4)
-    result = bench.measure(lambda: math.sqrt(2.0), "sqrt", settings)
+    settings = pybench.Settings(repeats=5, batch_s=1e-4)
+    result = pybench.measure(lambda: math.sqrt(2.0), "sqrt", settings)
     assert result["repeats"] == 5 and result["number"] >= 1
     assert 0 < result["min_s"] <= result["q1_s"] <= result["median_s"] <= result["q3_s"] <= result["max_s"]
     assert result["iqr_s"] == pytest.approx(result["q3_s"] - result["q1_s"])
@@ -126,7 +134,11 @@ REQUIRED = [
 FIELDS = {"what", "median_s", "q1_s", "q3_s", "iqr_s", "min_s", "max_s", "repeats", "number"}
 
 
-def test_quick_bench_writes_every_measurement(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_quick_bench_writes_every_measurement(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The command finds the benchmark from any folder of the checkout.
+    monkeypatch.chdir(ROOT / "tests")
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--out", str(out)]) == 0
     report = json.loads(out.read_text())
@@ -157,3 +169,22 @@ def test_quick_bench_writes_every_measurement(tmp_path: Path, capsys: pytest.Cap
         assert checks["inference.simpful.max_abs_difference"] < 1e-9
     printed = capsys.readouterr().out
     assert "ratio of medians" in printed and f"wrote {out}" in printed
+    # A quick run says that its times are not for comparison, in the table too.
+    assert pybench.QUICK_NOTE in printed and pybench.QUICK_NOTE in pybench.format_report(report)
+
+
+def test_bench_outside_a_checkout_says_where_the_benchmark_is(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert find_benchmark() is None
+    assert main(["bench", "--quick"]) == 2
+    message = capsys.readouterr().err
+    assert "benches/python/pybench.py" in message and "checkout" in message
+    assert find_benchmark(ROOT / "crates") == ROOT / "benches" / "python" / "pybench.py"
+
+
+def test_the_package_holds_no_benchmark() -> None:
+    import importlib.util
+
+    assert importlib.util.find_spec("neurofuzzy.bench") is None

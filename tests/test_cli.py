@@ -42,10 +42,20 @@ def test_reproduce_all_writes_the_figures_and_the_summary(tmp_path: Path, capsys
         outputs = 1 if entry["plant"] == "pendulum" else 2
         for key in ("rms_error", "max_error", "rms_error_last_5s", "peak_u"):
             assert len(entry[key]) == outputs and all(v >= 0 for v in entry[key]), (name, key)
-        assert 0.0 <= entry["deadzone_fraction"] <= 1.0
         assert entry["frozen"] == name.split("/")[1].startswith("frozen")
+        # A frozen run has no deadzone of its own to be in (adaptation never runs): none is reported.
+        if entry["frozen"]:
+            assert entry["deadzone_fraction"] is None
+        else:
+            assert 0.0 <= entry["deadzone_fraction"] <= 1.0
         assert entry["t_end"] == pytest.approx(0.6)
-    assert "fig12_robot.png" in capsys.readouterr().out
+        # Runs shorter than the 5 s tail: the "last 5 s" statistics cover the whole run, and say so.
+        assert entry["tail_s"] == pytest.approx(0.6)
+        assert entry["rms_error_last_5s"] == pytest.approx(entry["rms_error"])
+    printed = capsys.readouterr().out
+    assert "fig12_robot.png" in printed
+    assert "not longer than the 5 s tail" in printed and "RMS (whole run)" in printed
+    assert "RMS last 5 s" not in printed
 
 
 def test_the_module_runs_one_experiment(tmp_path: Path) -> None:
@@ -62,3 +72,26 @@ def test_bad_arguments_exit_with_usage(tmp_path: Path) -> None:
     assert caught.value.code == 2
     with pytest.raises(SystemExit):
         main(["reproduce", "pendulum", "--out", str(tmp_path), "--duration", "-1"])
+
+
+def test_a_run_longer_than_the_tail_reports_the_last_5_s(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["reproduce", "pendulum", "--out", str(tmp_path), "--duration", "5.5", "--no-progress"]
+    assert main(args) == 0
+    entry = json.loads((tmp_path / "summary.json").read_text())["pendulum/adaptive/seed0"]
+    assert entry["tail_s"] == 5.0
+    assert entry["rms_error_last_5s"] != pytest.approx(entry["rms_error"])
+    printed = capsys.readouterr().out
+    assert "RMS last 5 s" in printed and "whole run" not in printed
+
+
+def test_help_describes_every_command_and_argument(capsys: pytest.CaptureFixture[str]) -> None:
+    for command in ([], ["inference"], ["reproduce"], ["bench"]):
+        with pytest.raises(SystemExit) as caught:
+            main([*command, "--help"])
+        assert caught.value.code == 0
+    text = capsys.readouterr().out
+    assert "default: inference" in text and "centre-average output (10)" in text
+    # The experiment argument says what each choice runs.
+    assert "pendulum: Fig. 10" in text and "robot: Fig. 12" in text and "all: both" in text
+    # --quick says what it does: every measurement, briefly, and that its times are not for comparison.
+    assert "few short batches" in " ".join(text.split()) and "too few to compare" in " ".join(text.split())

@@ -1,9 +1,13 @@
-"""The native module's docstrings: their examples run, and every argument of every public callable is documented."""
+"""Docstrings: the native module's examples run, and every argument of every public callable is documented, in the
+native module and in the pure-Python modules."""
 
 from __future__ import annotations
 
+import dataclasses
 import doctest
+import importlib
 import inspect
+import pkgutil
 import re
 from collections.abc import Iterator
 from typing import Any
@@ -57,3 +61,97 @@ def test_every_argument_is_documented(name: str, function: Any, doc: str) -> Non
     parameters = [p for p in inspect.signature(function).parameters if p not in ("self", "cls", "$self", "$cls")]
     missing = set(parameters) - documented_parameters(doc)
     assert not missing, f"{name}: undocumented arguments {sorted(missing)}"
+
+
+# --- The pure-Python modules -------------------------------------------------------------------------------------
+# Every public module-level function and class, and every public method and property of those classes, has a
+# docstring; every argument appears in its numpydoc ``Parameters`` section (a class's constructor arguments in the
+# class docstring, under ``Parameters`` or, for a dataclass, ``Attributes``) with a description below it.
+
+PURE_MODULES = sorted(
+    f"neurofuzzy.{info.name}"
+    for info in pkgutil.iter_modules(neurofuzzy.__path__)
+    if not info.name.startswith("_") or info.name == "__main__"
+)
+
+
+def described_parameters(doc: str, sections: tuple[str, ...] = ("Parameters",)) -> set[str]:
+    """The names in the given numpydoc sections that have a description line below them."""
+    names: set[str] = set()
+    doc = inspect.cleandoc(doc)
+    for section in sections:
+        match = re.search(rf"(?m)^{section}\n-+\n(.*?)(?=\n\n[A-Z][A-Za-z ]+\n-+\n|\Z)", doc, re.S)
+        if match is None:
+            continue
+        lines = match.group(1).splitlines()
+        for k, line in enumerate(lines):
+            if line and not line.startswith(" "):
+                described = k + 1 < len(lines) and lines[k + 1].startswith(" ") and lines[k + 1].strip()
+                if described:
+                    names.update(name.strip().lstrip("*") for name in line.split(" : ")[0].split(","))
+    return names
+
+
+def field_comments(cls: type) -> set[str]:
+    """The fields of a dataclass documented by a ``#:`` comment on the line above them."""
+    lines = inspect.getsource(cls).splitlines()
+    names = set()
+    for above, line in zip(lines, lines[1:]):
+        match = re.match(r"\s+(\w+)\s*:", line)
+        if match and above.strip().startswith("#:"):
+            names.add(match.group(1))
+    return names
+
+
+def pure_callables() -> Iterator[tuple[str, Any, str, tuple[str, ...]]]:
+    """(name, callable or None, docstring, sections holding its arguments) of every public pure-Python object."""
+    for module_name in PURE_MODULES:
+        module = importlib.import_module(module_name)
+        yield module_name, None, module.__doc__ or "", ()
+        for name, obj in vars(module).items():
+            if name.startswith("_") or getattr(obj, "__module__", None) != module_name:
+                continue
+            if inspect.isfunction(obj):
+                yield f"{module_name}.{name}", obj, obj.__doc__ or "", ("Parameters",)
+            elif inspect.isclass(obj):
+                protocol = getattr(obj, "_is_protocol", False)
+                plain = issubclass(obj, BaseException) or protocol
+                yield f"{module_name}.{name}", None if plain else obj, obj.__doc__ or "", ("Parameters", "Attributes")
+                for member_name, member in vars(obj).items():
+                    if member_name.startswith("_"):
+                        continue
+                    if isinstance(member, property):
+                        yield f"{module_name}.{name}.{member_name}", None, member.__doc__ or "", ()
+                    elif isinstance(member, (staticmethod, classmethod)) or inspect.isfunction(member):
+                        function = getattr(obj, member_name)
+                        yield f"{module_name}.{name}.{member_name}", function, function.__doc__ or "", ("Parameters",)
+
+
+PURE = list(pure_callables())
+
+
+def test_every_pure_python_module_is_checked() -> None:
+    assert {"neurofuzzy.simulate", "neurofuzzy.plot", "neurofuzzy.paper", "neurofuzzy.__main__"} <= set(PURE_MODULES)
+
+
+@pytest.mark.parametrize(("name", "function", "doc", "sections"), PURE, ids=[entry[0] for entry in PURE])
+def test_every_pure_python_argument_is_described(
+    name: str, function: Any, doc: str, sections: tuple[str, ...]
+) -> None:
+    assert doc.strip(), f"{name} has no docstring"
+    if function is None:
+        return
+    try:
+        signature = inspect.signature(function)
+    except (TypeError, ValueError):
+        return
+    parameters = [
+        p.name
+        for p in signature.parameters.values()
+        if p.name not in ("self", "cls") and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+    ]
+    described = described_parameters(doc, sections)
+    if inspect.isclass(function) and dataclasses.is_dataclass(function):
+        described |= field_comments(function)
+    missing = set(parameters) - described
+    assert not missing, f"{name}: arguments without a description {sorted(missing)}"

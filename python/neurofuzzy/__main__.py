@@ -8,9 +8,10 @@
     python -m neurofuzzy bench [--quick] [--out FILE.json]
 
 ``reproduce`` runs the experiments of :mod:`neurofuzzy.paper` (adaptive and with adaptation frozen), writes the
-figures as PNG files and the statistics of every run to ``DIR/summary.json``. ``bench`` times the controller and
-fuzzy inference from Python against numpy and other fuzzy-logic libraries (:mod:`neurofuzzy.bench`,
-docs/benchmarks-python.md).
+figures as PNG files and the statistics of every run to ``DIR/summary.json``; the figures need the ``plot`` extra
+(``pip install 'neurofuzzy[plot]'``). ``bench`` times the controller and fuzzy inference from Python against numpy
+and other fuzzy-logic libraries; the benchmark is not part of the installed package, so it runs
+``benches/python/pybench.py`` of the checkout it is started in (docs/benchmarks-python.md).
 
 The demo's antecedents are those of docs/design.md section 5: five TYPE III (b = 2) labels per state, centres
 {-pi/6, -pi/12, 0, pi/12, pi/6} and spread pi/12, on the angle x1 and the angular velocity x2 (25 rules). The
@@ -20,6 +21,8 @@ consequents are illustrative singletons, and the output is the centre-average de
 from __future__ import annotations
 
 import argparse
+import importlib
+import importlib.util
 import json
 import math
 import sys
@@ -32,6 +35,12 @@ import numpy as np
 from neurofuzzy import GridRuleBase, Membership, Shape, __version__
 
 NAMES = ("NB", "NS", "ZE", "PS", "PB")
+
+#: The tail of ``rms_error_last_5s`` in a run's summary, s.
+TAIL_S = 5.0
+
+#: The benchmark, relative to the root of a checkout.
+BENCHMARK = Path("benches") / "python" / "pybench.py"
 
 
 def pendulum_rule_base() -> GridRuleBase:
@@ -71,15 +80,40 @@ def _save(figure: Any, path: Path, written: list[Path]) -> None:
 def reproduce(
     experiment: str, out: Path, seeds: Sequence[int], duration: float, progress: Optional[bool]
 ) -> dict[str, Any]:
-    """Runs ``experiment`` (``pendulum``, ``robot`` or ``all``) for ``seeds``; figures of the first seed in ``out``.
+    """Runs ``experiment`` for ``seeds``; figures of the first seed in ``out``.
 
-    Returns the summary written to ``out/summary.json``: one entry per run, keyed by the run's name.
+    Parameters
+    ----------
+    experiment : str
+        ``pendulum`` (Fig. 10), ``robot`` (Fig. 12) or ``all``.
+    out : Path
+        The output directory (created if missing).
+    seeds : sequence of int
+        The seeds of the initial centres, one run of each setup per seed.
+    duration : float
+        Simulated time of each run, s.
+    progress : bool, optional
+        Progress bars: as :func:`neurofuzzy.simulate`'s ``progress``.
+
+    Returns
+    -------
+    dict
+        The summary written to ``out/summary.json``: one entry per run, keyed by the run's name.
     """
     from neurofuzzy import paper, plot
 
     out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, Any] = {}
     written: list[Path] = []
+    if duration <= TAIL_S:
+        tail_label = "RMS (whole run)"
+        print(
+            f"note: a {duration:g} s run is not longer than the {TAIL_S:g} s tail, so rms_error_last_5s covers "
+            f"the whole run (tail_s = {duration:g} in summary.json)",
+            flush=True,
+        )
+    else:
+        tail_label = f"RMS last {TAIL_S:g} s"
 
     def record(name: str, plant: str, seed: int, deadzone: float, frozen: bool) -> Any:
         run = paper.run_pendulum if plant == "pendulum" else paper.run_robot
@@ -87,12 +121,17 @@ def reproduce(
         entry: dict[str, Any] = {"plant": plant, "seed": seed, "deadzone": deadzone, "frozen": frozen}
         entry["t_end"] = result.t_end
         entry.update(result.summary())
+        entry["tail_s"] = min(TAIL_S, result.t_end)
+        if frozen:
+            # Adaptation never runs, so no deadzone holds it: |sigma| <= d_0 says nothing about this run.
+            entry["deadzone_fraction"] = None
         summary[name] = entry
         tail = ", ".join(f"{v:.4f}" for v in entry["rms_error_last_5s"])
+        held = "-" if frozen else f"{entry['deadzone_fraction']:.2f}"
         print(
-            f"{name:26s} tail RMS {tail} rad, max {max(entry['max_error']):.3f}, peak u {max(entry['peak_u']):.1f}, "
-            f"deadzone {entry['deadzone_fraction']:.2f}, supervisor {entry['supervisor_interventions']}, "
-            f"{entry['wall_time_s']:.2f} s",
+            f"{name:26s} {tail_label} {tail} rad, max {max(entry['max_error']):.3f}, "
+            f"peak u {max(entry['peak_u']):.1f}, in deadzone {held}, "
+            f"supervisor {entry['supervisor_interventions']}, {entry['wall_time_s']:.2f} s",
             flush=True,
         )
         return result
@@ -107,11 +146,8 @@ def reproduce(
                 _save(plot.figure_10(adaptive, frozen), out / "fig10_pendulum.png", written)
                 norms = plot.parameter_norms(runs, title="Pendulum: parameter norms")
                 _save(norms, out / "pendulum_norms.png", written)
-                _save(
-                    plot.deadzone_activity(runs, title="Pendulum: deadzone and supervisor"),
-                    out / "pendulum_deadzone.png",
-                    written,
-                )
+                activity = plot.deadzone_activity(runs, frozen=["adaptation frozen"], title="Pendulum: deadzone and supervisor")
+                _save(activity, out / "pendulum_deadzone.png", written)
 
     if experiment in ("robot", "all"):
         small, large = paper.ROBOT_DEADZONES
@@ -126,7 +162,7 @@ def reproduce(
                 joint2 = plot.figure_12(fig12, joint=1, title="Two-link robot, joint 2")
                 _save(joint2, out / "robot_joint2.png", written)
                 _save(plot.parameter_norms(runs, title="Robot: parameter norms"), out / "robot_norms.png", written)
-                activity = plot.deadzone_activity(runs, title="Robot: deadzone and supervisor")
+                activity = plot.deadzone_activity(runs, frozen=["adaptation frozen"], title="Robot: deadzone and supervisor")
                 _save(activity, out / "robot_deadzone.png", written)
 
     path = out / "summary.json"
@@ -136,32 +172,132 @@ def reproduce(
     return summary
 
 
+def _installed(module: str) -> bool:
+    """Whether ``module`` imports."""
+    try:
+        importlib.import_module(module)
+    except ImportError:
+        return False
+    return True
+
+
+def bench_arguments(parser: argparse.ArgumentParser) -> None:
+    """Adds the benchmark's options to ``parser`` (here and in ``benches/python/pybench.py``).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser of the ``bench`` command.
+    """
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="every measurement with a few short batches (seconds, not minutes): checks that each part runs and "
+        "prints the table, but its times are too few to compare",
+    )
+    parser.add_argument("--out", type=Path, help="write the report as JSON to this file")
+
+
+def find_benchmark(start: Optional[Path] = None) -> Optional[Path]:
+    """The benchmark ``benches/python/pybench.py`` of the checkout holding ``start``, or None outside a checkout.
+
+    Parameters
+    ----------
+    start : Path, optional
+        Where to look, then in its parents; default the current directory.
+    """
+    here = (start or Path.cwd()).resolve()
+    for root in (here, *here.parents):
+        if (root / BENCHMARK).is_file() and (root / "pyproject.toml").is_file():
+            return root / BENCHMARK
+    return None
+
+
+def bench(quick: bool, out: Optional[Path]) -> int:
+    """Runs the checkout's benchmark; returns the exit status (2, with the reason, outside a checkout).
+
+    Parameters
+    ----------
+    quick : bool
+        A few short batches per measurement (see ``--quick``).
+    out : Path, optional
+        Where to write the report as JSON.
+    """
+    path = find_benchmark()
+    if path is None:
+        print(
+            f"error: the benchmark is not part of the installed package; it is {BENCHMARK} in a checkout of the "
+            "neurofuzzy repository. Run this command from the checkout (its root or any folder below it), "
+            "with the [bench] extra for the other fuzzy-logic libraries.",
+            file=sys.stderr,
+        )
+        return 2
+    # pybench imports its numpy twin from its own folder.
+    sys.path.insert(0, str(path.parent))
+    spec = importlib.util.spec_from_file_location("pybench", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["pybench"] = module
+    spec.loader.exec_module(module)
+    module.run(quick=quick, out=out)
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """The command line; returns the exit status."""
+    """The command line; returns the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments; default ``sys.argv[1:]``.
+    """
     description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, a benchmark, and a one-inference demo."
     parser = argparse.ArgumentParser(prog="python -m neurofuzzy", description=description)
-    commands = parser.add_subparsers(dest="command")
-    commands.add_parser("inference", help="one fuzzy inference with the pendulum's rule base (the default)")
-    rep = commands.add_parser("reproduce", help="run the experiments of section 7; figures and summary.json")
-    rep.add_argument("experiment", choices=("pendulum", "robot", "all"))
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", help="one of the following (default: inference)")
+    commands.add_parser(
+        "inference",
+        help="one fuzzy inference with the pendulum's rule base (the default)",
+        description="Prints the strongest rules and the centre-average output (10) of the pendulum's 25-rule base "
+        "at one state.",
+    )
+    rep = commands.add_parser(
+        "reproduce",
+        help="run the experiments of section 7; figures and summary.json",
+        description="Runs the experiments of section 7, adaptive and with adaptation frozen, for each seed; writes "
+        "the figures of the first seed and the statistics of every run (DIR/summary.json).",
+    )
+    rep.add_argument(
+        "experiment",
+        choices=("pendulum", "robot", "all"),
+        help="pendulum: Fig. 10 (section 7.1); robot: Fig. 12 (section 7.2); all: both",
+    )
     rep.add_argument("--out", type=Path, required=True, help="output directory")
     rep.add_argument("--seed", type=int, nargs="+", default=[0], help="seeds of the initial centres (default 0)")
     rep.add_argument("--duration", type=float, default=20.0, help="simulated time per run, s (default 20)")
     rep.add_argument("--no-progress", action="store_true", help="never show a progress bar")
-    bench = commands.add_parser("bench", help="time the controller and fuzzy inference against numpy and others")
-    bench.add_argument("--quick", action="store_true", help="a few short batches: checks that it runs, no numbers")
-    bench.add_argument("--out", type=Path, help="write the report as JSON to this file")
+    bench_arguments(
+        commands.add_parser(
+            "bench",
+            help="time the controller and fuzzy inference against numpy and others (from a checkout)",
+            description="Runs benches/python/pybench.py of the checkout it is started in (docs/benchmarks-python.md).",
+        )
+    )
     args = parser.parse_args(argv)
     if args.command == "reproduce":
         if args.duration <= 0:
             parser.error(f"--duration must be positive, got {args.duration}")
         if any(seed < 0 for seed in args.seed):
             parser.error("--seed must be >= 0")
+        try:
+            importlib.import_module("neurofuzzy.plot")
+        except ImportError as error:
+            print(f"error: the figures of reproduce: {error}", file=sys.stderr)
+            return 2
+        if not args.no_progress and not _installed("tqdm"):
+            print("note: tqdm is not installed, so long runs show no progress bar (pip install 'neurofuzzy[plot]')")
         reproduce(args.experiment, args.out, args.seed, args.duration, False if args.no_progress else None)
     elif args.command == "bench":
-        from neurofuzzy.bench import main as bench_main
-
-        return bench_main(quick=args.quick, out=args.out)
+        return bench(args.quick, args.out)
     else:
         inference()
     return 0

@@ -47,7 +47,17 @@ class Plant(Protocol):
         ...
 
     def derivative(self, t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> ArrayLike:
-        """The state derivative ``F(t, x, u)``, shape ``(n_states,)``."""
+        """The state derivative ``F(t, x, u)``, shape ``(n_states,)``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : ndarray, shape (n_states,)
+            The state.
+        u : ndarray, shape (n_inputs,)
+            The control held over the step.
+        """
         ...
 
 

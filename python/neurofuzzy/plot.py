@@ -1,19 +1,31 @@
 """Figures of closed-loop runs. Every function returns ``(fig, axes)`` and never calls ``plt.show()``.
 
 The figures are built on :class:`matplotlib.figure.Figure` directly, without pyplot's global state, so they work
-under any backend (and in headless runs); save them with ``fig.savefig(path)``.
+under any backend (and in headless runs); save them with ``fig.savefig(path)``. Legends sit beside the panels,
+never over the data. matplotlib is an optional dependency: ``pip install 'neurofuzzy[plot]'``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any, Optional
+from collections.abc import Collection, Mapping
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
-from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from neurofuzzy.simulate import SimulationResult
+try:
+    from matplotlib.figure import Figure
+except ImportError as error:  # pragma: no cover - exercised by tests/test_package.py in a subprocess
+    raise ImportError(
+        "neurofuzzy.plot needs matplotlib, which is an optional dependency: install the plot extra, "
+        "pip install 'neurofuzzy[plot]'"
+    ) from error
+
+if TYPE_CHECKING:
+    # For annotations only: simulate imports this module lazily (SimulationResult.plot), never the reverse.
+    from matplotlib.axes import Axes as _Axes
+
+    from neurofuzzy.simulate import SimulationResult
 
 __all__ = ["simulation", "figure_10", "figure_12", "parameter_norms", "deadzone_activity"]
 
@@ -27,6 +39,12 @@ def _figure(rows: int, cols: int = 1, height: float = 2.2, width: float = 8.0) -
     fig = Figure(figsize=(width, height * rows + 0.6), layout="constrained")
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False)
     return fig, axes
+
+
+def _legend(ax: _Axes, handles: Optional[list[Any]] = None) -> None:
+    """The legend of ``ax`` to the right of the panel, outside the data area, so that it never covers a line."""
+    chosen = {} if handles is None else {"handles": handles}
+    ax.legend(**chosen, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
 
 
 def _rolling_mean(values: NDArray[Any], width: int) -> NDArray[np.float64]:
@@ -66,8 +84,10 @@ def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[F
     for ax, label in zip(axes, ("output", "error", "control", "norm", "fraction")):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize="small", ncol=min(6, 2 * n))
-    twin.legend(loc="lower right", fontsize="small")
+    for ax in axes[:4]:
+        _legend(ax)
+    # The twin axis's line joins the main legend (a legend of its own would sit over the twin's tick labels).
+    _legend(axes[4], handles=[*axes[4].get_lines(), *twin.get_lines()])
     axes[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
@@ -103,7 +123,7 @@ def figure_10(
         axes[2].set_ylabel("angle (rad)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize="small")
+        _legend(ax)
     axes[-1].set_xlabel("t (s)")
     fig.suptitle(title or "Fig. 10: inverted pendulum, output tracking")
     return fig, grid
@@ -133,7 +153,7 @@ def figure_12(
     axes[1].set_ylabel(f"$u_{joint + 1}$ (N·m)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize="small")
+        _legend(ax)
     axes[-1].set_xlabel("t (s)")
     fig.suptitle(title or f"Fig. 12: two-link robot, joint {joint + 1}")
     return fig, grid
@@ -157,14 +177,17 @@ def parameter_norms(results: Mapping[str, SimulationResult], title: Optional[str
         ax.set_title(label, fontsize="medium")
         ax.set_ylabel("norm")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="center right", fontsize="small", ncol=2)
+        _legend(ax)
     grid[-1, 0].set_xlabel("t (s)")
     fig.suptitle(title or "Parameter norms")
     return fig, grid
 
 
 def deadzone_activity(
-    results: Mapping[str, SimulationResult], window: float = 0.5, title: Optional[str] = None
+    results: Mapping[str, SimulationResult],
+    window: float = 0.5,
+    title: Optional[str] = None,
+    frozen: Collection[str] = (),
 ) -> tuple[Figure, Axes]:
     """How often adaptation held still (deadzone (36)) and how often the supervisor acted, over ``t``.
 
@@ -176,19 +199,23 @@ def deadzone_activity(
         Width of the moving average of the deadzone indicator, s.
     title : str, optional
         The figure's title.
+    frozen : collection of str
+        The labels of runs with adaptation frozen: no deadzone holds them, so they appear in the supervisor's
+        panel only (their colour is kept, and skipped in the deadzone's panel).
     """
     fig, grid = _figure(2, height=2.6)
     axes = grid[:, 0]
     for label, result in results.items():
-        width = max(1, round(window / result.dt))
-        axes[0].plot(result.t, _rolling_mean(result.in_deadzone, width), lw=1.0, label=label)
-        axes[1].plot(result.t, result.supervisor, lw=1.0, label=label)
+        (line,) = axes[1].plot(result.t, result.supervisor, lw=1.0, label=label)
+        if label not in frozen:
+            width = max(1, round(window / result.dt))
+            axes[0].plot(result.t, _rolling_mean(result.in_deadzone, width), lw=1.0, color=line.get_color(), label=label)
     axes[0].set_ylabel(f"in deadzone\n({window:g} s mean)")
     axes[0].set_ylim(-0.05, 1.05)
     axes[1].set_ylabel("supervisor\ninterventions")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
+        _legend(ax)
     axes[-1].set_xlabel("t (s)")
     fig.suptitle(title or "Deadzone and supervisor activity")
     return fig, grid
