@@ -90,8 +90,42 @@ def test_help_describes_every_command_and_argument(capsys: pytest.CaptureFixture
             main([*command, "--help"])
         assert caught.value.code == 0
     text = capsys.readouterr().out
-    assert "default: inference" in text and "centre-average output (10)" in text
+    assert "(default: inference)" in text and "centre-average output (10)" in text
     # The experiment argument says what each choice runs.
     assert "pendulum: Fig. 10" in text and "robot: Fig. 12" in text and "all: both" in text
     # --quick says what it does: every measurement, briefly, and that its times are not for comparison.
     assert "few short batches" in " ".join(text.split()) and "too few to compare" in " ".join(text.split())
+
+
+def test_legends_never_cover_data() -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from neurofuzzy import paper, plot
+
+    adaptive = paper.run_pendulum(t_end=0.3, progress=False)
+    frozen = paper.run_pendulum(t_end=0.3, frozen=True, progress=False)
+    robot = {"$d_0$ = 0.01": paper.run_robot(t_end=0.3, progress=False)}
+    robot["adaptation frozen"] = paper.run_robot(t_end=0.3, frozen=True, progress=False)
+    figures = {
+        "figure_10": plot.figure_10(adaptive, frozen),
+        "figure_12": plot.figure_12(robot),
+        "parameter_norms": plot.parameter_norms(robot),
+        "deadzone_activity": plot.deadzone_activity(robot, frozen=["adaptation frozen"]),
+        "simulation": plot.simulation(robot["$d_0$ = 0.01"]),
+    }
+    for name, (fig, _) in figures.items():
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        renderer = canvas.get_renderer()
+        panels = [ax.get_window_extent(renderer) for ax in fig.axes]
+        legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+        assert legends, name
+        for legend in legends:
+            box = legend.get_window_extent(renderer)
+            assert not any(box.overlaps(panel) for panel in panels), name
+            # ... and inside the figure, not cut off.
+            assert box.x1 <= fig.bbox.x1 + 0.5 and box.y0 >= fig.bbox.y0 - 0.5, name
+    # A frozen run has no deadzone curve, only its supervisor count.
+    deadzone_panel, supervisor_panel = figures["deadzone_activity"][1][:, 0]
+    assert [t.get_text() for t in deadzone_panel.get_legend().get_texts()] == ["$d_0$ = 0.01"]
+    assert len(supervisor_panel.get_legend().get_texts()) == 2

@@ -39,6 +39,9 @@ NAMES = ("NB", "NS", "ZE", "PS", "PB")
 #: The tail of ``rms_error_last_5s`` in a run's summary, s.
 TAIL_S = 5.0
 
+#: The legend label of the runs with adaptation frozen.
+FROZEN = "adaptation frozen"
+
 #: The benchmark, relative to the root of a checkout.
 BENCHMARK = Path("benches") / "python" / "pybench.py"
 
@@ -78,7 +81,12 @@ def _save(figure: Any, path: Path, written: list[Path]) -> None:
 
 
 def reproduce(
-    experiment: str, out: Path, seeds: Sequence[int], duration: float, progress: Optional[bool]
+    experiment: str,
+    out: Path,
+    seeds: Sequence[int],
+    duration: float,
+    progress: Optional[bool],
+    figures: bool = True,
 ) -> dict[str, Any]:
     """Runs ``experiment`` for ``seeds``; figures of the first seed in ``out``.
 
@@ -94,14 +102,18 @@ def reproduce(
         Simulated time of each run, s.
     progress : bool, optional
         Progress bars: as :func:`neurofuzzy.simulate`'s ``progress``.
+    figures : bool
+        Whether to draw the figures (the statistics are the same without them).
 
     Returns
     -------
     dict
         The summary written to ``out/summary.json``: one entry per run, keyed by the run's name.
     """
-    from neurofuzzy import paper, plot
+    from neurofuzzy import paper
 
+    if figures:
+        from neurofuzzy import plot
     out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, Any] = {}
     written: list[Path] = []
@@ -141,12 +153,12 @@ def reproduce(
         for index, seed in enumerate(seeds):
             adaptive = record(f"pendulum/adaptive/seed{seed}", "pendulum", seed, d0, False)
             frozen = record(f"pendulum/frozen/seed{seed}", "pendulum", seed, d0, True)
-            if index == 0:
-                runs = {f"adaptive, $d_0$ = {d0:g}": adaptive, "adaptation frozen": frozen}
+            if index == 0 and figures:
+                runs = {f"adaptive, $d_0$ = {d0:g}": adaptive, FROZEN: frozen}
                 _save(plot.figure_10(adaptive, frozen), out / "fig10_pendulum.png", written)
                 norms = plot.parameter_norms(runs, title="Pendulum: parameter norms")
                 _save(norms, out / "pendulum_norms.png", written)
-                activity = plot.deadzone_activity(runs, frozen=["adaptation frozen"], title="Pendulum: deadzone and supervisor")
+                activity = plot.deadzone_activity(runs, frozen=[FROZEN], title="Pendulum: deadzone and supervisor")
                 _save(activity, out / "pendulum_deadzone.png", written)
 
     if experiment in ("robot", "all"):
@@ -155,14 +167,14 @@ def reproduce(
             runs = {
                 f"$d_0$ = {d0:g}": record(f"robot/d0={d0:g}/seed{seed}", "robot", seed, d0, False) for d0 in (small, large)
             }
-            runs["adaptation frozen"] = record(f"robot/frozen/seed{seed}", "robot", seed, small, True)
-            if index == 0:
+            runs[FROZEN] = record(f"robot/frozen/seed{seed}", "robot", seed, small, True)
+            if index == 0 and figures:
                 fig12 = {label: runs[label] for label in (f"$d_0$ = {small:g}", f"$d_0$ = {large:g}")}
                 _save(plot.figure_12(fig12), out / "fig12_robot.png", written)
                 joint2 = plot.figure_12(fig12, joint=1, title="Two-link robot, joint 2")
                 _save(joint2, out / "robot_joint2.png", written)
                 _save(plot.parameter_norms(runs, title="Robot: parameter norms"), out / "robot_norms.png", written)
-                activity = plot.deadzone_activity(runs, frozen=["adaptation frozen"], title="Robot: deadzone and supervisor")
+                activity = plot.deadzone_activity(runs, frozen=[FROZEN], title="Robot: deadzone and supervisor")
                 _save(activity, out / "robot_deadzone.png", written)
 
     path = out / "summary.json"
@@ -253,7 +265,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """
     description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, a benchmark, and a one-inference demo."
     parser = argparse.ArgumentParser(prog="python -m neurofuzzy", description=description)
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", help="one of the following (default: inference)")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", help="one of these (default: inference)")
     commands.add_parser(
         "inference",
         help="one fuzzy inference with the pendulum's rule base (the default)",
