@@ -12,9 +12,10 @@
 //! - [`builder`]: a design by named arguments, with the defaults of [`defaults`] (the same as Python's);
 //!   [`telemetry`]: an owned, `Copy` record of a step.
 //! - [`init`] (with `alloc`): initial credits by least squares (§6.2).
-//! - [`riccati`]: the Riccati design (35): the stabilising `P`, the smallest feasible attenuation level γ*.
-//! - [`fsrca`]: the standalone FS-RCA fuzzy system: two-stage rule credits, LMOM implication (15)-(16),
-//!   centre-average (10), centre-of-area (9) and max-criterion (11) defuzzifiers.
+//! - [`riccati`]: the Riccati design (35), the stabilising `P`; [`hinf`]: the smallest feasible attenuation
+//!   level γ*.
+//! - [`fsrca`]: the standalone FS-RCA fuzzy system: two-stage rule credits, LMOM implication (15)-(16) and the
+//!   centre-average defuzzifier (10); [`defuzzifier`]: the centre-of-area (9) and max-criterion (11) ones.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it). nalgebra is
@@ -196,14 +197,18 @@ pub mod adaptation;
 pub mod builder;
 pub mod controller;
 pub mod defaults;
+pub mod defuzzifier;
 pub mod design;
 pub mod dims;
 pub mod error;
+mod estimate;
 pub mod fsrca;
 pub mod grid;
+pub mod hinf;
 #[cfg(feature = "alloc")]
 pub mod init;
 mod linalg;
+mod lyapunov;
 pub mod membership;
 pub mod parameters;
 pub mod real;
