@@ -110,3 +110,80 @@ impl<T: Real, const N: usize, const P: usize> StepReport<'_, T, Const<N>, Const<
         Telemetry::from(self)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Matrix2, Vector2};
+
+    use crate::{Design, GridRuleBase, Membership, Parameters, Reference, Shape, Telemetry};
+
+    type Coupled = crate::controller_type!(f64, subsystems = 2, order = 2, labels = [3, 3]);
+
+    /// Two coupled subsystems with nonzero θc, θa and ω, so f̂, Ĝ (off the diagonal too) and the spread term
+    /// all take part.
+    fn coupled() -> Coupled {
+        let labels: [Membership<f64>; 3] = Membership::evenly_spaced(-1.0, 1.0, Shape::TypeIII { b: 2.0 }).unwrap();
+        let rule_base = GridRuleBase::new(&[0, 2], &[&labels, &labels]).unwrap();
+        let design = Design::builder(rule_base, Matrix2::new(4.0, 9.0, 4.0, 6.0))
+            .q(1.0)
+            .gain_centres(20.0)
+            .gain_spreads(5.0)
+            .gain_credits(0.5)
+            .bound_centres(15.0)
+            .bound_spreads(6.0)
+            .bound_credits(2.0)
+            .deadzone(0.0)
+            .adapt_spreads(true)
+            .build()
+            .unwrap();
+        let value = |k: usize, scale: f64| scale * ((k as f64) * 0.7).sin();
+        let theta_c: Vec<f64> = (0..18).map(|k| value(k, 2.0)).collect();
+        let theta_a: Vec<f64> = (0..18).map(|k| value(k + 3, 0.5)).collect();
+        let omega: Vec<f64> = (0..36).map(|k| value(k + 7, 0.3)).collect();
+        let parameters = Parameters::from_slices(2, 9, &theta_c, &theta_a, &omega).unwrap();
+        crate::Controller::new(design, parameters).unwrap()
+    }
+
+    #[test]
+    fn telemetry_is_the_steps_law_recomputed_from_its_parts() {
+        let mut controller = coupled();
+        let x = Matrix2::new(0.3, -0.2, 0.1, 0.4); // columns x_1, x_2
+        let reference = Reference {
+            trajectory: Matrix2::new(0.25, 0.0, -0.1, 0.5),
+            feedforward: Vector2::new(0.7, -0.3),
+        };
+        let before = controller.parameters().clone();
+        let report = controller.step(&x, &reference, 1e-3).unwrap();
+        let telemetry = report.telemetry();
+        assert_eq!(
+            (*report.u, *report.sigma, report.lyapunov),
+            (telemetry.u, telemetry.sigma, telemetry.lyapunov)
+        );
+        assert_eq!(telemetry.supervisor.raised, 0, "the supervisor must leave this Ĝ alone");
+        let design = controller.design();
+        // The rule base is shared: a = its strengths at x, s = sqrt(a (1 − a)) for TYPE III, b = 2.
+        let a = controller.strengths(0).unwrap().to_vec();
+        for i in 0..2 {
+            let e = x.column(i) - reference.trajectory.column(i);
+            assert_eq!(telemetry.error.column(i), e);
+            let r = reference.feedforward[i] - design.alpha().column(i).dot(&e);
+            assert!((telemetry.r[i] - r).abs() < 1e-12);
+            let f_hat: f64 = (0..9)
+                .map(|k| before.theta_c[(k, i)] * a[k] - before.theta_a[(k, i)] * (a[k] * (1.0 - a[k])).sqrt())
+                .sum();
+            assert!((telemetry.f_hat[i] - f_hat).abs() < 1e-12, "f̂_{i}");
+            for j in 0..2 {
+                let credits = before.credits(i, j).unwrap();
+                let g: f64 = (0..9).map(|k| credits[k] * a[k]).sum::<f64>() + if i == j { 1.0 } else { 0.0 };
+                assert!((telemetry.g_hat[(i, j)] - g).abs() < 1e-12, "Ĝ_{i}{j}");
+            }
+        }
+        // u solves (32): Ĝ u = f̂ + r.
+        let residual = telemetry.g_hat * telemetry.u - (telemetry.f_hat + telemetry.r);
+        assert!(residual.amax() < 1e-12, "{residual}");
+        // Owned and Copy: it outlives further steps.
+        let copy: Telemetry<f64, 2, 2> = telemetry;
+        controller.step(&(x * 2.0), &reference, 1e-3).unwrap();
+        assert_eq!(copy, telemetry);
+    }
+}
