@@ -7,8 +7,8 @@
 //!
 //! | argument | default |
 //! |---|---|
-//! | `riccati` | solved from α, `q` and `rho` by (35) ([`crate::riccati::subsystem_solutions`]) |
-//! | `q` | `Q = Q_SCALE · I`, [`defaults::Q_SCALE`] = 10 |
+//! | `riccati` | solved from α, `q` and `rho` by (35) ([`crate::riccati::solve`]), per subsystem |
+//! | `q` (or `q_matrix`, `q_each`) | `Q = Q_SCALE · I`, [`defaults::Q_SCALE`] = 10 |
 //! | `rho` | [`defaults::RHO`] = 0.5 |
 //! | `shape` | TYPE III with `b =` [`defaults::SHAPE_EXPONENT`] = 2 |
 //! | `boundary_layer` | ε* = [`defaults::BOUNDARY_LAYER`] = 0.05 |
@@ -125,7 +125,8 @@ where
 {
     rule_bases: OVector<GridRuleBase<T, K, L, M>, N>,
     alpha: OMatrix<T, P, N>,
-    q: OMatrix<T, P, P>,
+    /// `Q_i` of each subsystem.
+    q: OVector<OMatrix<T, P, P>, N>,
     rho: T,
     riccati: Option<OVector<OMatrix<T, P, P>, N>>,
     shape: Shape<T>,
@@ -158,8 +159,8 @@ where
         let (p, n) = alpha.shape_generic();
         DesignBuilder {
             rule_bases: OVector::from_element_generic(n, U1, rule_base),
+            q: OVector::from_element_generic(n, U1, OMatrix::identity_generic(p, p) * T::lit(defaults::Q_SCALE)),
             alpha,
-            q: OMatrix::identity_generic(p, p) * T::lit(defaults::Q_SCALE),
             rho: T::lit(defaults::RHO),
             riccati: None,
             shape: Shape::TypeIII {
@@ -203,14 +204,19 @@ where
 
     /// The Riccati weight `Q_i = q I` of (35) for every subsystem (default [`defaults::Q_SCALE`] `= 10`).
     /// Unused when [`Self::riccati`] is given.
-    pub fn q(mut self, q: T) -> Self {
-        let (p, _) = self.q.shape_generic();
-        self.q = OMatrix::identity_generic(p, p) * q;
-        self
+    pub fn q(self, q: T) -> Self {
+        let p = self.alpha.shape_generic().0;
+        self.q_matrix(OMatrix::identity_generic(p, p) * q)
     }
 
     /// A full Riccati weight `Q` of (35), the same for every subsystem.
     pub fn q_matrix(mut self, q: OMatrix<T, P, P>) -> Self {
+        self.q.fill(q);
+        self
+    }
+
+    /// The Riccati weight `Q_i` of (35) of each subsystem.
+    pub fn q_each(mut self, q: OVector<OMatrix<T, P, P>, N>) -> Self {
         self.q = q;
         self
     }
@@ -344,7 +350,15 @@ where
         let deadzone = self.deadzone.ok_or(Error::Missing("deadzone"))?;
         let riccati = match self.riccati {
             Some(given) => given,
-            None => riccati::subsystem_solutions(&self.alpha, &self.q, self.rho)?,
+            None => {
+                // P_i from A_i, the companion matrix of α_i, and Q_i (35).
+                let mut solutions = self.q.clone();
+                let b = riccati::input_vector(self.alpha.shape_generic().0);
+                for ((p, q), alpha) in solutions.iter_mut().zip(self.q.iter()).zip(self.alpha.column_iter()) {
+                    *p = riccati::solve(&riccati::companion(&alpha.into_owned())?, &b, q, self.rho)?.p;
+                }
+                solutions
+            }
         };
         let settings = Settings {
             bounds,
@@ -607,6 +621,17 @@ mod tests {
         assert!(!design.shared_rule_base());
         assert_eq!(design.gains(), &gains);
         assert_eq!(design.riccati(1), Some(&(p * 2.0)));
+        // Q_i per subsystem: each P_i is (35) with its own Q_i.
+        let weights = Vector2::new(Matrix2::identity(), Matrix2::new(3.0, 1.0, 1.0, 2.0));
+        let design = required(first, alpha()).q_each(weights).build().unwrap();
+        for i in 0..2 {
+            let a = riccati::companion(&alpha().column(i).into_owned()).unwrap();
+            let solved = riccati::solve(&a, &riccati::input_vector(U2), &weights[i], 0.5)
+                .unwrap()
+                .p;
+            assert_eq!(design.riccati(i), Some(&solved));
+        }
+        assert_ne!(design.riccati(1), required(second, alpha()).build().unwrap().riccati(1));
     }
 
     #[test]
