@@ -85,7 +85,7 @@ use crate::controller::Controller;
 use crate::defaults;
 use crate::design::{Design, Gains, Settings};
 use crate::dims::ControllerAllocator;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, same_size};
 use crate::membership::Shape;
 use crate::parameters::Parameters;
 use crate::real::Real;
@@ -351,6 +351,7 @@ where
         let riccati = match self.riccati {
             Some(given) => given,
             None => {
+                same_size("q (one Q_i per subsystem)", self.alpha.ncols(), self.q.len())?;
                 // P_i from A_i, the companion matrix of α_i, and Q_i (35).
                 let mut solutions = self.q.clone();
                 let b = riccati::input_vector(self.alpha.shape_generic().0);
@@ -632,6 +633,31 @@ mod tests {
             assert_eq!(design.riccati(i), Some(&solved));
         }
         assert_ne!(design.riccati(1), required(second, alpha()).build().unwrap().riccati(1));
+    }
+
+    #[test]
+    fn runtime_sizes_that_disagree_name_the_argument() {
+        let (a, b) = labels();
+        let base = GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&[0, 1], &[&a, &b]).unwrap();
+        let alpha = DMatrix::from_column_slice(2, 2, alpha().as_slice());
+        let one_q = DVector::from_element(1, DMatrix::identity(2, 2));
+        assert_eq!(
+            required(base.clone(), alpha.clone()).q_each(one_q).build().err(),
+            Some(Error::Dimension {
+                name: "q (one Q_i per subsystem)",
+                expected: 2,
+                found: 1
+            })
+        );
+        let three_bases = DVector::from_element(3, base.clone());
+        assert_eq!(
+            required(base, alpha).rule_bases(three_bases).build().err(),
+            Some(Error::Dimension {
+                name: "alpha (subsystems)",
+                expected: 3,
+                found: 2
+            })
+        );
     }
 
     #[test]
