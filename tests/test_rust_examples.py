@@ -149,3 +149,23 @@ def test_readme_rust_code_is_the_example() -> None:
             continue
         assert line in example[position:], f"README line not in the example (in order): {line}"
         position = example.index(line, position) + 1
+
+
+def test_the_docs_quote_the_defaults_module() -> None:
+    """The defaults the README's Rust section and the crate docs list are the values of nfcore's defaults.rs."""
+    source = (ROOT / "crates" / "nfcore" / "src" / "defaults.rs").read_text(encoding="utf-8")
+    values = dict(re.findall(r"pub const (\w+): \w+ = ([^;]+);", source))
+    number = {name: f"{float(value):g}" for name, value in values.items() if name != "ADAPT_SPREADS"}
+    fragments = [
+        f"Q = {number['Q_SCALE']} I",
+        f"ρ = {number['RHO']}",
+        f"ε* = {number['BOUNDARY_LAYER']}",
+        f"δ = {number['DELTA']}",
+        f"b = {number['SHAPE_EXPONENT']}",
+        f"ω_ii = {number['INITIAL_CREDIT']}",
+        "not adapted" if values["ADAPT_SPREADS"] == "false" else "spreads adapted",
+    ]
+    crate_docs = (ROOT / "crates" / "nfcore" / "src" / "lib.rs").read_text(encoding="utf-8")
+    for text, where in ((rust_section(), "README.md"), (crate_docs, "nfcore's lib.rs")):
+        for fragment in fragments:
+            assert fragment in text, f"{where} does not say {fragment!r}"

@@ -524,6 +524,25 @@ mod tests {
     }
 
     #[test]
+    fn the_documented_defaults_are_the_defaults_module() {
+        let doc = include_str!("builder.rs");
+        let quoted = [
+            ("Q_SCALE", defaults::Q_SCALE),
+            ("RHO", defaults::RHO),
+            ("SHAPE_EXPONENT", defaults::SHAPE_EXPONENT),
+            ("BOUNDARY_LAYER", defaults::BOUNDARY_LAYER),
+            ("DELTA", defaults::DELTA),
+            ("INITIAL_CREDIT", defaults::INITIAL_CREDIT),
+        ];
+        for (name, value) in quoted {
+            let text = format!("[`defaults::{name}`] = {value}");
+            assert!(doc.contains(&text), "the module documentation must say {text}");
+        }
+        let text = format!("[`defaults::ADAPT_SPREADS`] = `{}`", defaults::ADAPT_SPREADS);
+        assert!(doc.contains(&text), "the module documentation must say {text}");
+    }
+
+    #[test]
     fn initial_parameters_start_every_credit_at_the_default() {
         let (a, b) = labels();
         let rule_base: Grid = GridRuleBase::new(&[0, 3], &[&a, &b]).unwrap();
