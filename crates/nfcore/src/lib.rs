@@ -92,6 +92,7 @@ pub mod adaptation;
 pub mod controller;
 pub mod defaults;
 pub mod design;
+pub mod design_file;
 pub mod dims;
 pub mod error;
 pub mod fsrca;
