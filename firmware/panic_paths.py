@@ -77,7 +77,7 @@ def indirect(mnemonic, operands):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("elf")
-    parser.add_argument("--root", default=r"^nffirmware::control_loop\b")
+    parser.add_argument("--root", default=r"^nffirmware::(pendulum|robot)_loop\b")
     parser.add_argument("--known")
     parser.add_argument("--objdump")
     args = parser.parse_args()

@@ -49,12 +49,12 @@
 //!
 //! Floats are written in their shortest round-trip form, so a file read and written again is the same file and a
 //! design read from it is the same design, bit for bit. Unknown keys, missing keys, a wrong `format` or `version`,
-//! and values the design rejects are [`FileError`]s that name the key.
+//! and values the design rejects are `FileError`s that name the key.
 //!
-//! - With the `design-file` feature (std): [`DesignFile`] reads and writes the files and builds a [`Design`],
+//! - With the `design-file` feature (std): `DesignFile` reads and writes the files and builds a [`Design`],
 //!   [`Parameters`] and a [`Controller`] with `Dyn` sizes, or with `Const` sizes that match the file's.
 //! - Always (no_std, no heap): [`ControllerData`] holds a controller file as fixed-size arrays, sizes as const
-//!   generics, that a firmware's build script writes as Rust source with [`DesignFile::to_rust`] and the
+//!   generics, that a firmware's build script writes as Rust source with `DesignFile::to_rust` and the
 //!   firmware builds its controller from with [`ControllerData::controller`].
 
 use nalgebra::{Const, DefaultAllocator, Dim, DimMul, OMatrix, OVector, U1};
@@ -282,10 +282,23 @@ where
 {
     let n: N = dim("parameters (subsystems)", subsystems)?;
     let m: M = dim("parameters (rules)", rules)?;
+    // Filled in place, without temporaries: a firmware's stack is small.
     let mut parameters = Parameters::zeros(n, m);
-    parameters.theta_c = OMatrix::from_fn_generic(m, n, |j, i| T::lit(theta_c(i, j)));
-    parameters.theta_a = OMatrix::from_fn_generic(m, n, |j, i| T::lit(theta_a(i, j)));
-    parameters.omega = OMatrix::from_fn_generic(m, n.mul(n), |j, c| T::lit(omega(c / subsystems, c % subsystems, j)));
+    for i in 0..subsystems {
+        for j in 0..rules {
+            if let Some(c) = parameters.theta_c.get_mut((j, i)) {
+                *c = T::lit(theta_c(i, j));
+            }
+            if let Some(a) = parameters.theta_a.get_mut((j, i)) {
+                *a = T::lit(theta_a(i, j));
+            }
+            for k in 0..subsystems {
+                if let Some(w) = parameters.omega.get_mut((j, i * subsystems + k)) {
+                    *w = T::lit(omega(i, k, j));
+                }
+            }
+        }
+    }
     all_finite("theta_c", parameters.theta_c.iter())?;
     all_finite("theta_a", parameters.theta_a.iter())?;
     all_finite("omega", parameters.omega.iter())?;
@@ -425,6 +438,7 @@ where
     /// # Errors
     /// The errors of the labels, [`GridRuleBase::new`] and [`Design::new`].
     #[allow(clippy::type_complexity)]
+    #[inline(never)] // Its temporaries stay out of the caller's frame: a firmware's stack is small.
     pub fn design<T: Real>(&self) -> Result<Design<T, Const<N>, Const<P>, Const<K>, Const<L>, Const<M>>> {
         assemble(self)
     }
@@ -433,6 +447,7 @@ where
     ///
     /// # Errors
     /// [`Error::NonFinite`] naming the block with a NaN or infinity.
+    #[inline(never)]
     pub fn parameters<T: Real>(&self) -> Result<Parameters<T, Const<N>, Const<M>>> {
         parameters_of(
             N,
@@ -449,10 +464,13 @@ where
     /// As [`Self::design`] and [`Controller::new`].
     #[allow(clippy::type_complexity)]
     pub fn controller<T: Real>(&self) -> Result<Controller<T, Const<N>, Const<P>, Const<K>, Const<L>, Const<M>>> {
-        let mut controller = Controller::new(self.design()?, self.parameters()?)?;
-        controller.freeze(self.frozen);
-        controller.set_counters(self.counters);
-        Ok(controller)
+        // Set up in place: each copy of a controller costs a firmware its size in stack.
+        let mut built = Controller::new(self.design()?, self.parameters()?);
+        if let Ok(controller) = built.as_mut() {
+            controller.freeze(self.frozen);
+            controller.set_counters(self.counters);
+        }
+        built
     }
 }
 
