@@ -3,13 +3,16 @@
 from them, so that the README cannot drift from what `./scripts/firmware` measured.
 
 Usage:
-    report.py collect DIR --json firmware/measured.json    # from the outputs scripts/firmware saved in DIR
-    report.py check --json firmware/measured.json --readme README.md [--update]
+    report.py collect DIR --json OUT.json      # from the outputs scripts/firmware saved in DIR
+    report.py check --json firmware/measured.json --readme README.md [--measured OUT.json] [--update]
 
 `collect` reads, for each board, `MACHINE.size.txt` (`llvm-size -A`), `MACHINE.qemu.txt` (the firmware's output)
 and `MACHINE.stack.txt` (firmware/stack_peak.py), and `host.txt` (`cargo run --release -p nffirmware`): every line
-`record KIND [NAME] key=value ...`. `check` renders the block between the README's `<!-- firmware-table:begin -->`
-and `<!-- firmware-table:end -->` markers from the JSON and fails if the README differs (`--update` rewrites it).
+`record KIND [NAME] key=value ...`. `check` compares a new measurement (`--measured`) with the recorded one, renders
+the README's block between `<!-- firmware-table:begin -->` and `<!-- firmware-table:end -->` from the recorded
+numbers and fails if either differs; `--update` records the new measurement and rewrites the README instead.
+Instruction counts may differ from the record by their resolution (the SysTick phase under `-icount` varies from run
+to run by a tick, a third of an instruction on lm3s6965evb): at most 2 instructions.
 """
 
 import argparse
@@ -191,6 +194,21 @@ def render(data):
     return "\n".join(lines)
 
 
+RESOLUTION = 2  # instructions
+
+
+def drift(recorded, measured, path=""):
+    """Where `measured` differs from `recorded` beyond the resolution of instruction counts, as text lines."""
+    if isinstance(recorded, dict) and isinstance(measured, dict):
+        keys = sorted(set(recorded) | set(measured))
+        return [line for key in keys for line in drift(recorded.get(key), measured.get(key), f"{path}.{key}")]
+    if isinstance(recorded, list) and isinstance(measured, list) and len(recorded) == len(measured):
+        return [line for i, (r, m) in enumerate(zip(recorded, measured)) for line in drift(r, m, f"{path}[{i}]")]
+    if path.rsplit(".", 1)[-1].startswith("instructions") and isinstance(recorded, int) and isinstance(measured, int):
+        return [] if abs(recorded - measured) <= RESOLUTION else [f"{path}: recorded {recorded}, measured {measured}"]
+    return [] if recorded == measured else [f"{path}: recorded {recorded}, measured {measured}"]
+
+
 def check(data, readme, update):
     with open(readme, encoding="utf-8") as text:
         content = text.read()
@@ -219,15 +237,32 @@ def main():
     parser.add_argument("--json", required=True)
     parser.add_argument("--readme")
     parser.add_argument("--update", action="store_true")
+    parser.add_argument("--measured", help="a new measurement to compare with the recorded one")
     args = parser.parse_args()
     if args.command == "collect":
-        data = collect(args.directory)
-        with open(args.json, "w", encoding="utf-8") as out:
-            json.dump(data, out, indent=1, sort_keys=True)
-            out.write("\n")
+        write(args.json, collect(args.directory))
         return 0
     with open(args.json, encoding="utf-8") as text:
-        return check(json.load(text), args.readme, args.update)
+        recorded = json.load(text)
+    if args.measured:
+        with open(args.measured, encoding="utf-8") as text:
+            measured = json.load(text)
+        changed = drift(recorded, measured)
+        if changed and args.update:
+            write(args.json, measured)
+            recorded = measured
+            print(f"{args.json}: recorded the new measurement")
+        elif changed:
+            print("\n".join(changed))
+            print(f"error: the measurement differs from {args.json}: run ./scripts/firmware --update-readme")
+            return 1
+    return check(recorded, args.readme, args.update)
+
+
+def write(path, data):
+    with open(path, "w", encoding="utf-8") as out:
+        json.dump(data, out, indent=1, sort_keys=True)
+        out.write("\n")
 
 
 if __name__ == "__main__":
