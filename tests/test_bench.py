@@ -38,9 +38,9 @@ def assert_same_steps(controller: nf.Controller, twin: bench.NumpyController, pl
         assert theirs.lyapunov == pytest.approx(ours.lyapunov, rel=TOLERANCE, abs=TOLERANCE)
         assert (theirs.in_deadzone, theirs.adapted) == (ours.in_deadzone, ours.adapted)
         assert (theirs.projected, theirs.supervised) == (ours.projected, ours.supervised)
-        expected, got = controller.parameters(), twin.parameters()
+        expected, got = controller.parameters, twin.parameters()
         for key in ("theta_c", "theta_a", "omega"):
-            np.testing.assert_allclose(got[key], expected[key], rtol=TOLERANCE, atol=TOLERANCE, err_msg=f"{key}, {k}")
+            np.testing.assert_allclose(got[key], getattr(expected, key), rtol=TOLERANCE, atol=TOLERANCE, err_msg=f"{key}, {k}")
         reports.append(ours)
         x = plant.step(t, x, ours.u, paper.DT)
     return reports
@@ -56,7 +56,7 @@ def test_numpy_step_reproduces_the_controller(name: str) -> None:
     x = np.asarray(plant.initial_state(), dtype=np.float64)
     ref = np.asarray(plant.reference(0.0), dtype=np.float64)
     np.testing.assert_allclose(twin(controller).evaluate(x, ref), controller.evaluate(x, ref), rtol=1e-12, atol=1e-12)
-    assert np.max(np.abs(controller.parameters()["theta_c"] - make().parameters()["theta_c"])) > 1e-6
+    assert np.max(np.abs(controller.parameters.theta_c - make().parameters.theta_c)) > 1e-6
 
 
 @pytest.mark.parametrize("name", SETUPS)
@@ -65,21 +65,21 @@ def test_numpy_step_reproduces_the_supervisor_and_projection(name: str) -> None:
     bound, moving outward, are projected."""
     make, twin, plant = SETUPS[name]
     controller = make()
-    params = controller.parameters()
-    omega = params["omega"]
-    for i in range(controller.n):
+    params = controller.parameters
+    omega = params.omega
+    for i in range(controller.subsystems):
         omega[i, i] = -2.0
     x = np.asarray(plant.initial_state(), dtype=np.float64)
     ref = np.asarray(plant.reference(0.0), dtype=np.float64)
     probe = make()
-    probe.set_parameters(omega=omega)
+    probe.set_parameters(params.replace(omega=omega))
     first = probe.step(x, ref, paper.DT)
     # theta_c at +-(M + eps*/2) on the side its rate pushes it: outward, inside the boundary layer.
     bound = 15.0 if name == "pendulum" else 100.0
-    a = np.array([probe.strengths(i) for i in range(controller.n)])
+    a = np.array([probe.strengths(i) for i in range(controller.subsystems)])
     outward = -np.sign(a * first.sigma[:, np.newaxis])
     theta_c = np.where(outward == 0, 0.0, outward * (bound + 0.025))
-    controller.set_parameters(theta_c=theta_c, omega=omega)
+    controller.set_parameters(params.replace(theta_c=theta_c, omega=omega))
     reports = assert_same_steps(controller, twin(controller), plant, 5)
     assert reports[0].supervised and reports[0].projected > 0
 

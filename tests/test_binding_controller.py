@@ -1,5 +1,4 @@
-"""The Controller binding: one step against numpy, the Lyapunov identity of DESIGN.md section 4, bad input,
-pickling."""
+"""The Controller binding: one step against numpy, the Lyapunov identity (40)-(46), bad input, pickling."""
 
 from __future__ import annotations
 
@@ -85,7 +84,7 @@ def make_case(rng: np.random.Generator, n: int, p: int, symmetric: bool, deadzon
         omega = (omega + omega.transpose(1, 0, 2)) / 2
     q = np.diag(rng.uniform(1.0, 10.0, size=p))
     rho = 2.0
-    controller = nf.Controller(
+    design = nf.Design(
         [rule_base(k, s) for k, s in zip(inputs, shifts)],
         alpha,
         q=q,
@@ -99,17 +98,21 @@ def make_case(rng: np.random.Generator, n: int, p: int, symmetric: bool, deadzon
         deadzone=deadzone,
         delta=1e-3,
         symmetric=symmetric,
-        theta_c=rng.normal(size=(n, m)),
-        theta_a=rng.normal(size=(n, m)),
-        omega=omega,
+        adapt_spreads=True,
     )
+    controller = nf.Controller(design, nf.Parameters(rng.normal(size=(n, m)), rng.normal(size=(n, m)), omega))
     return Case(controller, inputs, shifts, alpha, gains, symmetric, q, rho)
 
 
+def blocks(parameters: nf.Parameters) -> dict[str, np.ndarray]:
+    """The learned blocks by name."""
+    return {"theta_c": parameters.theta_c, "theta_a": parameters.theta_a, "omega": parameters.omega}
+
+
 def numpy_step(case: Case, params: dict[str, np.ndarray], x: np.ndarray, ref: np.ndarray, dt: float) -> dict[str, Any]:
-    """DESIGN.md sections 3-4 in numpy: u, sigma, V and the updated parameters."""
+    """(23)-(34) in numpy: u, sigma, V and the updated parameters."""
     n, p = case.n, case.p
-    riccati = case.controller.riccati
+    riccati = case.controller.design.riccati
     xs = x.reshape(n, p)
     e = xs - ref[:, :p]
     a = [strengths(x, case.inputs[i], case.shifts[i]) for i in range(n)]
@@ -146,7 +149,7 @@ IDS = ["n1p2", "n1p3", "n2-general", "n2-symmetric"]
 def test_one_step_equals_numpy(rng: np.random.Generator, n: int, p: int, symmetric: bool) -> None:
     case = make_case(rng, n, p, symmetric)
     c = case.controller
-    before = c.parameters()
+    before = blocks(c.parameters)
     x, ref = sample(rng, n, p)
     dt = 1e-2
     expected = numpy_step(case, before, x, ref, dt)
@@ -155,7 +158,7 @@ def test_one_step_equals_numpy(rng: np.random.Generator, n: int, p: int, symmetr
     np.testing.assert_allclose(result.u, expected["u"], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(result.sigma, expected["sigma"], rtol=1e-12, atol=1e-12)
     assert result.lyapunov == pytest.approx(expected["lyapunov"], rel=1e-12)
-    after = c.parameters()
+    after = blocks(c.parameters)
     for key in ("theta_c", "theta_a", "omega"):
         np.testing.assert_allclose(after[key], expected[key], rtol=1e-12, atol=1e-12, err_msg=key)
     for i in range(n):
@@ -164,7 +167,7 @@ def test_one_step_equals_numpy(rng: np.random.Generator, n: int, p: int, symmetr
         assert np.array_equal(after["omega"], after["omega"].transpose(1, 0, 2))
     # The (n, p) layout of x is the same state.
     again = make_case(np.random.default_rng(1), n, p, symmetric).controller
-    again.set_parameters(**before)
+    again.set_parameters(nf.Parameters(**before))
     assert np.array_equal(again.evaluate(x.reshape(n, p), ref), again.evaluate(x, ref))
 
 
@@ -174,19 +177,19 @@ def test_lyapunov_derivative_of_the_ideal_case(rng: np.random.Generator, n: int,
     dV/dt = -e^T Q e / 2 - sigma^2 / (2 rho^2) with V = e^T P e / 2 + theta~^T R theta~ / 2, (40)-(46)."""
     case = make_case(rng, n, p, symmetric)
     c = case.controller
-    star = make_case(np.random.default_rng(7), n, p, symmetric).controller.parameters()  # theta*
-    before = c.parameters()
+    star = blocks(make_case(np.random.default_rng(7), n, p, symmetric).controller.parameters)  # theta*
+    before = blocks(c.parameters)
     x, ref = sample(rng, n, p)
     dt = 1e-2
     result = c.step(x, ref, dt)
     assert result.adapted and result.projected == 0 and not result.supervised
-    after = c.parameters()
+    after = blocks(c.parameters)
     rate = {k: (after[k] - before[k]) / dt for k in before}  # forward Euler: exactly the rate of (34)
 
     reference_model = numpy_step(case, star, x, ref, dt)
     a, s, e = reference_model["a"], reference_model["s"], reference_model["e"]
     u = result.u
-    riccati = c.riccati
+    riccati = c.design.riccati
     v_dot_error = 0.0
     v_dot_parameters = {+1: 0.0, -1: 0.0}
     g = case.gains
@@ -213,7 +216,7 @@ def test_lyapunov_derivative_of_the_ideal_case(rng: np.random.Generator, n: int,
 
 
 def snapshot(c: nf.Controller) -> tuple[dict[str, np.ndarray], dict[str, int], bool]:
-    return c.parameters(), c.counters(), c.frozen
+    return blocks(c.parameters), c.counters(), c.frozen
 
 
 def assert_unchanged(c: nf.Controller, before: tuple[dict[str, np.ndarray], dict[str, int], bool]) -> None:
@@ -234,6 +237,9 @@ BAD_STEPS: list[tuple[str, type[Exception], str, Callable[[np.ndarray, np.ndarra
     ("negative-dt", nf.DesignError, "dt", lambda x, r: (x, r, -1e-3)),
     ("nan-dt", nf.NonFiniteError, "dt", lambda x, r: (x, r, float("nan"))),
     ("string-x", TypeError, "`x`", lambda x, r: ("0.1", r, 1e-3)),
+    ("bool-dt", TypeError, "`dt` must be a real number \\(float or int\\), got bool", lambda x, r: (x, r, True)),
+    ("string-dt", TypeError, "`dt` must be a real number", lambda x, r: (x, r, "0.001")),
+    ("bool-x", TypeError, "`x` must be a float or an array of floats, got list", lambda x, r: ([True] * 4, r, 1e-3)),
 ]
 
 
@@ -275,8 +281,14 @@ def test_bad_parameters_raise_and_change_nothing(rng: np.random.Generator) -> No
     ]
     for error, match, kwargs in cases:
         with pytest.raises(error, match=match):
-            c.set_parameters(**kwargs)
+            c.set_parameters(c.parameters.replace(**kwargs))
         assert_unchanged(c, before)
+    # Parameters of another design's sizes, and what is not Parameters at all.
+    with pytest.raises(nf.DimensionError, match="rules"):
+        c.set_parameters(nf.Parameters(np.zeros((2, 4)), np.zeros((2, 4)), np.zeros((2, 2, 4))))
+    with pytest.raises(TypeError, match="`parameters` must be a Parameters, got dict"):
+        c.set_parameters(theta)  # type: ignore[arg-type]
+    assert_unchanged(c, before)
 
 
 def design_kwargs(**changes: Any) -> dict[str, Any]:
@@ -303,7 +315,6 @@ def design_kwargs(**changes: Any) -> dict[str, Any]:
         (nf.DimensionError, "`gain_spreads` has shape \\(3,\\), needs shape \\(2,\\)", {"gain_spreads": np.ones(3)}),
         (nf.InfeasibleDesignError, "rho = 0.01", {"rho": 0.01}),
         (nf.DesignError, "symmetric credit gains", {"symmetric": True, "gain_credits": [[1.0, 2.0], [3.0, 1.0]]}),
-        (nf.DesignError, "omega_ij = omega_ji", {"symmetric": True, "omega": np.arange(36.0).reshape(2, 2, 9) / 100}),
         (nf.DesignError, "deadzone", {"deadzone": -0.1}),
         (nf.NonFiniteError, "bound on theta_c", {"bound_centres": float("nan")}),
         (nf.DesignError, '`supervisor` = "spd2"', {"supervisor": "spd2"}),
@@ -317,29 +328,42 @@ def design_kwargs(**changes: Any) -> dict[str, Any]:
 )
 def test_bad_designs_raise_their_exception(error: type[Exception], match: str, changes: dict[str, Any]) -> None:
     with pytest.raises(error, match=match):
-        nf.Controller(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs(**changes))
+        nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs(**changes))
+
+
+def test_asymmetric_credits_are_refused_by_the_symmetric_variant() -> None:
+    d = nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs(symmetric=True))
+    omega = np.arange(36.0).reshape(2, 2, 9) / 100
+    with pytest.raises(nf.DesignError, match="omega_ij = omega_ji"):
+        nf.Controller(d, nf.Parameters(np.zeros((2, 9)), np.zeros((2, 9)), omega))
 
 
 def test_shapes_of_alpha_and_rule_bases_are_checked() -> None:
     with pytest.raises(nf.DimensionError, match="`alpha` has shape \\(2,\\)"):
-        nf.Controller(rule_base([0, 2]), [100.0, 65.0], **design_kwargs())
+        nf.Design(rule_base([0, 2]), [100.0, 65.0], **design_kwargs())
     with pytest.raises(nf.DimensionError, match="`rule_bases` has shape \\(3,\\)"):
-        nf.Controller([rule_base([0, 2])] * 3, [[100.0, 65.0]] * 2, **design_kwargs())
+        nf.Design([rule_base([0, 2])] * 3, [[100.0, 65.0]] * 2, **design_kwargs())
 
 
 def test_defaults_and_accessors(rng: np.random.Generator) -> None:
-    c = nf.Controller(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs())
-    assert (c.n, c.p, c.m) == (2, 2, 9)
-    params = c.parameters()
-    assert np.array_equal(params["theta_c"], np.zeros((2, 9)))
-    assert np.array_equal(params["omega"][0, 0], np.ones(9)) and np.array_equal(params["omega"][0, 1], np.zeros(9))
-    np.testing.assert_allclose(c.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
-    np.testing.assert_allclose(c.parameter_norms(), [[0.0, 0.0, 3.0], [0.0, 0.0, 3.0]])
+    d = nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs())
+    c = nf.Controller(d)
+    assert (c.subsystems, c.order, c.rules) == (2, 2, 9) and c.design is d
+    params = c.parameters
+    assert params == nf.Parameters.initial(d)
+    assert np.array_equal(params.theta_c, np.zeros((2, 9)))
+    assert np.array_equal(params.omega[0, 0], np.full(9, nf.defaults.INITIAL_CREDIT))
+    assert np.array_equal(params.omega[0, 1], np.zeros(9))
+    assert d.adapt_spreads == nf.defaults.ADAPT_SPREADS and d.bounds["boundary_layer"] == nf.defaults.BOUNDARY_LAYER
+    assert d.supervisor == {"kind": "spd", "delta": nf.defaults.DELTA}
+    np.testing.assert_allclose(d.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
+    credit_norm = nf.defaults.INITIAL_CREDIT * 3.0  # |omega_ii| over 9 rules
+    np.testing.assert_allclose(c.parameter_norms(), [[0.0, 0.0, credit_norm], [0.0, 0.0, credit_norm]])
     x, ref = sample(rng, 2, 2)
     cascade = c.cascade(x, ref)
     assert cascade["w"] is None and cascade["cascade_u"] is None  # C = 0 with the default credits
     np.testing.assert_allclose(cascade["u"], cascade["u0"], rtol=1e-14)
-    c.set_parameters(omega=params["omega"] + 0.05)
+    c.set_parameters(params.replace(omega=params.omega + 0.05))
     cascade = c.cascade(x, ref)
     assert cascade["cascade_u"] is not None
     np.testing.assert_allclose(cascade["cascade_u"], cascade["u"], rtol=1e-10)  # (31) = (32)
@@ -355,21 +379,31 @@ def test_defaults_and_accessors(rng: np.random.Generator) -> None:
     assert "StepResult(u=array(" in repr(result)
 
 
-@pytest.mark.parametrize("clone", ["pickle", "deepcopy"])
+CLONES: dict[str, Callable[[Any], Any]] = {
+    **{f"pickle{protocol}": lambda c, protocol=protocol: pickle.loads(pickle.dumps(c, protocol)) for protocol in range(6)},
+    "deepcopy": copy.deepcopy,
+}
+
+
+@pytest.mark.parametrize("clone", CLONES)
 def test_pickling_resumes_bit_exactly(rng: np.random.Generator, clone: str) -> None:
     c = make_case(rng, 2, 2, symmetric=True, deadzone=0.05).controller
     states = rng.uniform(-1.0, 1.0, size=(200, 4))
     refs = rng.uniform(-0.5, 0.5, size=(200, 2, 3))
+    assert np.array_equal(CLONES[clone](c).strengths(0), np.zeros(9))  # before any step
     for k in range(100):
         c.step(states[k], refs[k], 1e-2)
     c.freeze(False)
-    twin = pickle.loads(pickle.dumps(c)) if clone == "pickle" else copy.deepcopy(c)
+    twin = CLONES[clone](c)
     assert twin.counters() == c.counters() and twin.counters()["steps"] == 100
+    for i in range(2):
+        # The firing strengths of the last step, and what (23) reads from them, survive the restore.
+        assert np.array_equal(twin.strengths(i), c.strengths(i)) and np.any(c.strengths(i) > 0)
+        assert np.array_equal(twin.implication_locations(i), c.implication_locations(i))
     for k in range(100, 200):
         a, b = c.step(states[k], refs[k], 1e-2), twin.step(states[k], refs[k], 1e-2)
         assert np.array_equal(a.u, b.u) and np.array_equal(a.sigma, b.sigma) and a.lyapunov == b.lyapunov
-    for key, value in c.parameters().items():
-        assert np.array_equal(twin.parameters()[key], value)
+    assert twin.parameters == c.parameters
     assert twin.counters() == c.counters() and c.counters()["adaptations"] > 0
     c.freeze(True)
     assert pickle.loads(pickle.dumps(c)).frozen
@@ -377,13 +411,200 @@ def test_pickling_resumes_bit_exactly(rng: np.random.Generator, clone: str) -> N
 
 def test_general_supervisor_and_radial_projection_round_trip() -> None:
     c = nf.Controller(
-        [rule_base([0, 2]), rule_base([1, 3], 0.3)],
-        [[100.0, 65.0]] * 2,
-        **design_kwargs(supervisor="general", delta_diagonal=0.2, delta_singular=0.1, projection="radial"),
+        nf.Design(
+            [rule_base([0, 2]), rule_base([1, 3], 0.3)],
+            [[100.0, 65.0]] * 2,
+            **design_kwargs(supervisor="general", delta_diagonal=0.2, delta_singular=0.1, projection="radial"),
+        )
     )
     twin = pickle.loads(pickle.dumps(c))
     x, ref = np.array([0.3, 0.1, -0.2, 0.0]), np.zeros((2, 3))
     assert np.array_equal(twin.step(x, ref, 1e-3).u, c.step(x, ref, 1e-3).u)
-    args, kwargs = c.__getnewargs_ex__()
-    assert kwargs["supervisor"] == "general" and kwargs["projection"] == "radial"
-    assert kwargs["delta_diagonal"] == 0.2 and kwargs["delta_singular"] == 0.1
+    assert twin.design == c.design and twin.design.projection == "radial"
+    assert twin.design.supervisor == {"kind": "general", "delta_diagonal": 0.2, "delta_singular": 0.1}
+
+
+def test_design_and_parameters_round_trip_as_plain_data(rng: np.random.Generator) -> None:
+    case = make_case(rng, 2, 2, symmetric=False)
+    d = case.controller.design
+    data = d.to_dict()
+    assert pickle.loads(pickle.dumps(data)) == data and len(data["rule_base"]) == 2
+    again = nf.Design.from_dict(data)
+    assert again == d and np.array_equal(again.riccati, d.riccati)
+    assert nf.Design.from_dict(nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **design_kwargs()).to_dict())
+    theta = case.controller.parameters
+    assert nf.Parameters.from_dict(theta.to_dict()) == theta
+    for protocol in range(6):
+        assert pickle.loads(pickle.dumps(d, protocol)) == d and pickle.loads(pickle.dumps(theta, protocol)) == theta
+    assert copy.deepcopy(d) is d and copy.copy(theta) is theta  # immutable
+    with pytest.raises(AttributeError):
+        d.deadzone = 1.0  # type: ignore[misc]
+    # Keys are checked by name, values as the constructor checks them.
+    for key, error, match in [
+        ("extra", nf.DesignError, "`extra` is not a key of the design"),
+        ("gains", nf.DesignError, "`gains.spreads` is missing"),
+        ("riccati", nf.DesignError, "positive definite"),
+        ("alpha", nf.DesignError, "`alpha\\[0\\]` = \\[100.0, 1.0, 1.0\\] is not Hurwitz"),
+        ("order", nf.DimensionError, "to match `subsystems` and `order`"),
+        ("shape", nf.DesignError, "`shape.kind`"),
+    ]:
+        broken = copy.deepcopy(data)
+        if key == "extra":
+            broken["extra"] = 1
+        elif key == "gains":
+            del broken["gains"]["spreads"]
+        elif key == "riccati":
+            broken["riccati"] = [[[-1.0, 0.0], [0.0, -1.0]]] * 2
+        elif key == "alpha":
+            broken["alpha"] = [[100.0, 1.0, 1.0]] * 2
+            broken["order"] = 3
+        elif key == "order":
+            broken["order"] = 3
+        else:
+            broken["shape"] = {"kind": "type_v", "b": 2.0}
+        with pytest.raises(error, match=match):
+            nf.Design.from_dict(broken)
+
+
+def test_a_given_riccati_is_checked_against_35() -> None:
+    kwargs = design_kwargs()
+    solved = nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **kwargs).riccati
+    # The solution of (35) for the given q and rho is accepted, alone or with them.
+    assert nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **{**kwargs, "riccati": solved}).riccati.tolist() == solved.tolist()
+    alone = {k: v for k, v in kwargs.items() if k not in ("q", "rho")}
+    nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, riccati=solved, **alone)
+    # Another positive definite P solves (35) for no Q and rho of these, and the residual says by how much.
+    with pytest.raises(nf.DesignError, match="`riccati\\[0\\]` does not solve \\(35\\) for the given `q` and `rho`"):
+        nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **{**kwargs, "riccati": solved * 1.01})
+    # The identity: A^T P + P A = A^T + A is indefinite for the companion matrix, so no Q > 0 and rho exist.
+    with pytest.raises(nf.DesignError, match="solves \\(35\\) for no Q > 0 and rho"):
+        nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, riccati=np.array([np.eye(2)] * 2), **alone)
+    # All coefficients positive, yet unstable for p = 3: poles 1.96 +- 4.06j (issue of p >= 3).
+    with pytest.raises(nf.DesignError, match="has the root 1.9615\\+4.0578j"):
+        nf.Design(nf.GridRuleBase([0], [[nf.Membership.gaussian(0.0, 1.0)]]), [[100.0, 1.0, 1.0]], riccati=np.eye(3)[None], **alone)
+
+
+ARGUMENTS: list[tuple[str, type[Exception], str]] = [
+    ("rho", TypeError, "`rho` must be a real number \\(float or int\\), got str"),
+    ("deadzone", TypeError, "`deadzone` must be a real number \\(float or int\\), got bool"),
+    ("symmetric", TypeError, "`symmetric` must be True or False, got int"),
+    ("supervisor", TypeError, "`supervisor` must be one of"),
+    ("shape", TypeError, "`shape` must be a Shape, got float"),
+    ("rule_bases", TypeError, "`rule_bases\\[1\\]` must be a GridRuleBase, got str"),
+    ("gain_centres", TypeError, "`gain_centres` must be a float or an array of floats, got str"),
+    ("bound_spreads", nf.DesignError, "`bound_spreads` is too large for a float"),
+]
+BAD_VALUES: dict[str, Any] = {
+    "rho": "x",
+    "deadzone": True,
+    "symmetric": 1,
+    "supervisor": 3,
+    "shape": 2.0,
+    "rule_bases": "base",
+    "gain_centres": "1.0",
+    "bound_spreads": 10**400,
+}
+
+
+@pytest.mark.parametrize(("name", "error", "match"), ARGUMENTS, ids=[a[0] for a in ARGUMENTS])
+def test_every_wrong_type_names_its_argument(name: str, error: type[Exception], match: str) -> None:
+    kwargs: dict[str, Any] = dict(design_kwargs())
+    bases: Any = rule_base([0, 2])
+    if name == "rule_bases":
+        bases = [rule_base([0, 2]), "base"]
+    else:
+        kwargs[name] = BAD_VALUES[name]
+    with pytest.raises(error, match=match):
+        nf.Design(bases, [[100.0, 65.0]] * 2, **kwargs)
+
+
+def test_sizes_are_checked_before_allocating() -> None:
+    with pytest.raises(nf.DimensionError, match="1 <= order <= 64"):
+        nf.Design(rule_base([0]), np.ones((1, 10**5)), **design_kwargs())
+    with pytest.raises(nf.DimensionError, match="1 <= subsystems <= 64"):
+        nf.Design(rule_base([0]), np.ones((100, 2)), **design_kwargs())
+    labels = [nf.Membership.gaussian(0.0, 1.0)] * 2
+    with pytest.raises(nf.DesignError, match="more than 1048576 rules"):
+        nf.GridRuleBase(list(range(40)), [labels] * 40)
+    # 64 subsystems of 4096 rules would hold 17 million parameters.
+    big = nf.GridRuleBase(list(range(12)), [labels] * 12)
+    with pytest.raises(nf.DesignError, match="parameters \\(2 n \\+ n\\^2\\) m"):
+        nf.Design(big, np.tile([[2.0, 3.0]], (64, 1)), **design_kwargs())
+
+
+def test_a_radial_controller_that_left_the_box_restores() -> None:
+    """The radial projection (36)-(37) does not clamp: large gains carry the parameters out of the box, and that
+    state, though set_parameters would refuse it from a user, must pickle, copy and resume."""
+    labels = [nf.Membership.gaussian(c, 1.0) for c in (-1.0, 1.0)]
+    d = nf.Design(
+        nf.GridRuleBase([0, 1], [labels, labels]),
+        [[10.0, 100.0]],
+        gain_centres=1e4,
+        gain_spreads=1e4,
+        gain_credits=1e2,
+        bound_centres=1.0,
+        bound_spreads=1.0,
+        bound_credits=1.0,
+        deadzone=0.0,
+        projection="radial",
+        adapt_spreads=True,
+    )
+    c = nf.Controller(d)
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        c.step(rng.uniform(-1.0, 1.0, 2), np.zeros((1, 3)), 1e-2)
+    assert np.abs(c.parameters.theta_c).max() > 1.05  # outside M + eps*
+    for clone in CLONES.values():
+        twin = clone(c)
+        assert twin.parameters == c.parameters and np.array_equal(twin.strengths(0), c.strengths(0))
+        x = rng.uniform(-1.0, 1.0, 2)
+        assert np.array_equal(twin.step(x, np.zeros((1, 3)), 1e-2).u, c.step(x, np.zeros((1, 3)), 1e-2).u)
+
+
+def test_setstate_is_all_or_nothing(rng: np.random.Generator) -> None:
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    other = make_case(np.random.default_rng(5), 2, 2, symmetric=True).controller
+    x, ref = sample(rng, 2, 2)
+    other.step(x, ref, 1e-2)
+    before = snapshot(c)
+    good = other.__getstate__()
+    for change, error in [
+        ({"counters": {**good["counters"], "steps": -1}}, nf.DesignError),
+        ({"counters": {**good["counters"], "steps": 1.5}}, TypeError),
+        ({"frozen": "yes"}, TypeError),
+        ({"x": [0.0, 0.0, 0.0]}, nf.DimensionError),
+        ({"reference": [[np.nan] * 3] * 2}, nf.NonFiniteError),
+        ({"extra": 1}, nf.DesignError),
+        ({"parameters": blocks(good["parameters"])}, TypeError),
+    ]:
+        with pytest.raises(error):
+            c.__setstate__({**good, **change})
+        assert_unchanged(c, before)
+    c.__setstate__(good)
+    assert c.parameters == other.parameters and c.counters() == other.counters()
+    assert np.array_equal(c.strengths(1), other.strengths(1))
+
+
+def test_threads_share_one_controller_safely(rng: np.random.Generator) -> None:
+    """Calls on one controller from several threads are serialised: the counters add up and no step is lost."""
+    import threading
+
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    states = rng.uniform(-1.0, 1.0, size=(4, 200, 4))
+    refs = rng.uniform(-0.5, 0.5, size=(2, 3))
+    errors: list[BaseException] = []
+
+    def run(k: int) -> None:
+        try:
+            for x in states[k]:
+                c.step(x, refs, 1e-3)
+                c.parameters  # noqa: B018 (a read between steps)
+        except BaseException as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors and c.counters()["steps"] == 800

@@ -14,7 +14,15 @@ import pytest
 import neurofuzzy
 from neurofuzzy import _core
 
-CLASSES: list[Any] = [_core.FuzzySystem, _core.Controller, _core.StepResult, _core.InvertedPendulum, _core.TwoLinkRobot]
+CLASSES: list[Any] = [
+    _core.FuzzySystem,
+    _core.Design,
+    _core.Parameters,
+    _core.Controller,
+    _core.StepResult,
+    _core.InvertedPendulum,
+    _core.TwoLinkRobot,
+]
 FUNCTIONS: list[Any] = [_core.companion, _core.input_vector, _core.gamma_star, _core.solve_riccati, _core.fit_credits]
 
 

@@ -8,14 +8,14 @@ import pytest
 import neurofuzzy as nf
 
 
-def robot_controller() -> nf.Controller:
+def robot_design() -> nf.Design:
     labels = [
         nf.Membership.sigmoid_falling(-1.0, 5.0),
         nf.Membership.gaussian(-0.6, 1.0),
         nf.Membership.gaussian(0.6, 1.0),
         nf.Membership.sigmoid_rising(1.0, 5.0),
     ]
-    return nf.Controller(
+    return nf.Design(
         nf.GridRuleBase([0, 1, 2, 3], [labels] * 4),
         [[100.0, 65.0]] * 2,
         gain_centres=1 / 0.005,
@@ -38,9 +38,9 @@ def samples() -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_minimum_norm_fit_reproduces_the_nominal_gain() -> None:
-    c = robot_controller()
+    d = robot_design()
     states, g0 = samples()
-    fit = nf.fit_credits(c, states, g0)
+    fit = nf.fit_credits(d, states, g0)
     assert fit["max_residual"] < 1e-8 and fit["rms_residual"] <= fit["max_residual"] and fit["clipped"] == 0
     omega = fit["omega"]
     assert omega.shape == (2, 2, 256) and np.array_equal(omega[0, 1], omega[1, 0])
@@ -53,25 +53,40 @@ def test_minimum_norm_fit_reproduces_the_nominal_gain() -> None:
     a = base.firing_strengths(states)
     g_hat = np.einsum("ijm,km->kij", omega, a) + np.eye(2)
     assert np.abs(g_hat - g0).max() < 1e-8
-    c.set_parameters(omega=omega)
-    assert np.array_equal(c.parameters()["omega"], omega)
+    c = nf.Controller(d)
+    c.set_parameters(c.parameters.replace(omega=omega))
+    assert np.array_equal(c.parameters.omega, omega)
 
 
 def test_ridge_trades_residual_for_norm_and_arguments_are_checked() -> None:
-    c = robot_controller()
+    d = robot_design()
     states, g0 = samples()
-    exact = nf.fit_credits(c, states, g0)
-    ridge = nf.fit_credits(c, states, g0, method="ridge", lam=1e-2)
+    exact = nf.fit_credits(d, states, g0)
+    ridge = nf.fit_credits(d, states, g0, method="ridge", lam=1e-2)
     assert ridge["rms_residual"] > exact["rms_residual"]
     assert np.linalg.norm(ridge["omega"]) < np.linalg.norm(exact["omega"])
     with pytest.raises(nf.DesignError, match="lam"):
-        nf.fit_credits(c, states, g0, method="ridge")
+        nf.fit_credits(d, states, g0, method="ridge")
     with pytest.raises(nf.DesignError, match="method"):
-        nf.fit_credits(c, states, g0, method="lstsq")  # type: ignore[arg-type]
+        nf.fit_credits(d, states, g0, method="lstsq")  # type: ignore[arg-type]
     with pytest.raises(nf.DimensionError, match="`g0` has shape \\(31, 2, 2\\), needs shape \\(32, 2, 2\\)"):
-        nf.fit_credits(c, states, g0[1:])
+        nf.fit_credits(d, states, g0[1:])
     with pytest.raises(nf.DimensionError, match="`states`"):
-        nf.fit_credits(c, states[:, :3], g0)
+        nf.fit_credits(d, states[:, :3], g0)
     with pytest.raises(nf.NonFiniteError):
-        nf.fit_credits(c, states * np.nan, g0)
-    np.testing.assert_array_equal(nf.fit_credits(c, states.reshape(32, 2, 2), g0)["omega"], exact["omega"])
+        nf.fit_credits(d, states * np.nan, g0)
+    np.testing.assert_array_equal(nf.fit_credits(d, states.reshape(32, 2, 2), g0)["omega"], exact["omega"])
+
+
+def test_overflowing_and_oversized_fits_are_refused() -> None:
+    d = robot_design()
+    states, g0 = samples()
+    # Residuals of 1e300 square to infinity: the fit must say so instead of returning NaN credits.
+    with pytest.raises(nf.NonFiniteError, match="`g0` is too large"):
+        nf.fit_credits(d, states, g0 * 1e300)
+    with pytest.raises(nf.DimensionError, match="K \\* rules <= 16777216"):
+        nf.fit_credits(d, np.zeros((70_000, 4)), np.zeros((70_000, 2, 2)))
+    with pytest.raises(TypeError, match="`design` must be a Design"):
+        nf.fit_credits(nf.Controller(d), states, g0)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="`lam` must be a real number"):
+        nf.fit_credits(d, states, g0, method="ridge", lam="0.1")  # type: ignore[arg-type]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -79,6 +80,43 @@ def test_degree_accepts_lists_ints_numpy_scalars_and_0d_arrays() -> None:
 def test_degree_rejects_non_numbers() -> None:
     with pytest.raises(TypeError, match="`s` must be a float or an array of floats, got str"):
         Membership.gaussian(0.0, 1.0).degree("0.5")
+    with pytest.raises(TypeError, match="`s` must be a float or an array of floats, got bool"):
+        Membership.gaussian(0.0, 1.0).degree(True)
+
+
+NON_FINITE = [math.nan, math.inf, -math.inf, [0.5, math.nan], np.array([[0.1], [math.inf]])]
+
+
+@pytest.mark.parametrize("value", NON_FINITE, ids=["nan", "inf", "-inf", "list", "array"])
+def test_non_finite_input_is_an_error_naming_the_argument(value: object) -> None:
+    """NaN would otherwise pass through (and ``inverse(nan)`` read as 0): each call names its argument."""
+    with pytest.raises(NonFiniteError, match="`s` must be finite"):
+        Membership.gaussian(0.0, 1.0).degree(value)  # type: ignore[call-overload]
+    with pytest.raises(NonFiniteError, match="`s` must be finite"):
+        LrSet.symmetric(0.0, 1.0, Shape.type_iii(2.0)).degree(value)  # type: ignore[call-overload]
+    with pytest.raises(NonFiniteError, match="`x` must be finite"):
+        Shape.type_ii(2.0).eval(value)  # type: ignore[call-overload]
+    for method in (Shape.type_iii(2.0).inverse, Shape.type_i(1.0).spread_regressor):
+        with pytest.raises(NonFiniteError, match="`level` must be finite"):
+            method(value)  # type: ignore[operator]
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: Shape.type_iii("2"), "`b` must be a real number \\(float or int\\), got str"),
+        (lambda: Shape.type_i(True), "`b` must be a real number \\(float or int\\), got bool"),
+        (lambda: Shape.type_iv(2.0, None, 0.0), "`a2` must be a real number \\(float or int\\), got NoneType"),
+        (lambda: LrSet(0.0, 1.0, 1.0, "type_iii"), "`shape` must be a Shape, got str"),
+        (lambda: LrSet.symmetric(0.0, [1.0], Shape.type_i(1.0)), "`spread` must be a real number"),
+        (lambda: Membership.gaussian(0.0, np.float64(1.0) > 0), "`width` must be a real number \\(float or int\\), got bool"),
+        (lambda: Membership.sigmoid_rising("c", 1.0), "`centre` must be a real number"),
+        (lambda: Membership.from_lr_set(Shape.type_i(1.0)), "`set` must be a LrSet, got Shape"),
+    ],
+)
+def test_wrong_types_name_their_argument(make: Any, match: str) -> None:
+    with pytest.raises(TypeError, match=match):
+        make()
 
 
 def test_values_are_equal_by_parameters() -> None:

@@ -62,31 +62,31 @@ def test_splitmix64_is_the_reference_generator() -> None:
 
 def test_pendulum_controller_starts_from_the_seeded_centres() -> None:
     controller = paper.pendulum_controller(seed=3)
-    params = controller.parameters()
+    params = controller.parameters
     rng = paper.SplitMix64(3)
     expected = np.array([rng.uniform(-12.0, 12.0) for _ in range(25)])
-    assert np.array_equal(params["theta_c"][0], expected)  # theta_c = omega c_u with omega = 1
-    assert np.array_equal(params["omega"], np.ones((1, 1, 25)))
-    assert np.array_equal(params["theta_a"], np.zeros((1, 25)))
+    assert np.array_equal(params.theta_c[0], expected)  # theta_c = omega c_u with omega = 1
+    assert np.array_equal(params.omega, np.ones((1, 1, 25)))
+    assert np.array_equal(params.theta_a, np.zeros((1, 25)))
     # rho = 0.5 with alpha = (10, 100), Q = 10 I: DESIGN.md section 4 gives P = [[56.78, 0.5635], [0.5635, 0.0557]].
-    assert np.allclose(controller.riccati[0], [[56.78, 0.5635], [0.5635, 0.0557]], rtol=2e-3)
+    assert np.allclose(controller.design.riccati[0], [[56.78, 0.5635], [0.5635, 0.0557]], rtol=2e-3)
     assert not controller.frozen and paper.pendulum_controller(frozen=True).frozen
 
 
 def test_robot_controller_starts_from_the_fitted_credits() -> None:
     controller = paper.robot_controller(seed=2)
-    params = controller.parameters()
-    omega = params["omega"]
+    params = controller.parameters
+    omega = params.omega
     assert omega.shape == (2, 2, 256)
     assert np.array_equal(omega[0, 1], omega[1, 0])  # the symmetric variant
     # theta_c_i = omega_ii c_u,i with c_u drawn joint by joint, rule by rule.
     rng = paper.SplitMix64(2)
     draws = np.array([[rng.uniform(-50.0, 50.0) for _ in range(256)] for _ in range(2)])
-    assert np.allclose(params["theta_c"], np.stack([omega[0, 0], omega[1, 1]]) * draws, rtol=0, atol=1e-12)
+    assert np.allclose(params.theta_c, np.stack([omega[0, 0], omega[1, 1]]) * draws, rtol=0, atol=1e-12)
     # The minimum-norm fit interpolates the nominal M^-1 at the 32 points (32 equations, 256 unknowns).
-    fit = paper.robot_initial_credits(controller)
+    fit = paper.robot_initial_credits(controller.design)
     assert fit["max_residual"] < 1e-8
-    assert np.allclose(controller.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
+    assert np.allclose(controller.design.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
 
 
 def test_the_pendulum_tracks(pendulum_runs: dict[int, SimulationResult]) -> None:

@@ -7,8 +7,9 @@ The numerical work happens in a Rust core (``nfcore``); this package exposes it 
 - Rule bases: :class:`GridRuleBase` with the product T-norm.
 - The standalone fuzzy system with rule credit assignment: :class:`FuzzySystem`.
 - The Riccati design (35): :func:`companion`, :func:`input_vector`, :func:`gamma_star`, :func:`solve_riccati`.
-- The adaptive controller: :class:`Controller` (its steps return :class:`StepResult`) and the least-squares
-  initial credits :func:`fit_credits`.
+- The adaptive controller: a :class:`Design` (validated once, immutable; its defaults in
+  :mod:`neurofuzzy.defaults`), the learned :class:`Parameters`, the :class:`Controller` built from them (its
+  steps return :class:`StepResult`) and the least-squares initial credits :func:`fit_credits`.
 - The paper's plants: :class:`InvertedPendulum` (57) and :class:`TwoLinkRobot` (58)-(60).
 - Closed loops: :func:`simulate` (a :class:`SimulationResult`), the :class:`Plant` protocol and :func:`rk4_step`
   for plants written in Python, :class:`Reference` trajectories (:class:`Sinusoid`, :class:`Sinusoids`).
@@ -18,13 +19,16 @@ The numerical work happens in a Rust core (``nfcore``); this package exposes it 
 
 from __future__ import annotations
 
+from neurofuzzy import defaults
 from neurofuzzy._core import (
     Controller,
+    Design,
     FuzzySystem,
     GridRuleBase,
     InvertedPendulum,
     LrSet,
     Membership,
+    Parameters,
     Shape,
     StepResult,
     TwoLinkRobot,
@@ -60,8 +64,11 @@ __all__ = [
     "input_vector",
     "gamma_star",
     "solve_riccati",
+    "Design",
+    "Parameters",
     "Controller",
     "StepResult",
+    "defaults",
     "fit_credits",
     "InvertedPendulum",
     "TwoLinkRobot",

@@ -51,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from neurofuzzy import FuzzySystem, GridRuleBase, Shape, __version__, paper
-from neurofuzzy._core import Controller
+from neurofuzzy._core import Controller, Parameters
 
 __all__ = [
     "Settings",
@@ -321,6 +321,11 @@ class NumpyController:
         return NumpyStep(u, sigma, in_deadzone, adapted, projected, supervised, lyapunov)
 
 
+def _blocks(parameters: Parameters) -> dict[str, Any]:
+    """The learned blocks of ``parameters`` by name, as the twin takes them."""
+    return {"theta_c": parameters.theta_c, "theta_a": parameters.theta_a, "omega": parameters.omega}
+
+
 def numpy_pendulum(controller: Controller) -> NumpyController:
     """The numpy twin of :func:`neurofuzzy.paper.pendulum_controller` (same design values, ``controller``'s
     parameters and Riccati matrix)."""
@@ -329,7 +334,7 @@ def numpy_pendulum(controller: Controller) -> NumpyController:
     return NumpyController(
         degrees=_type_iii_degrees(centres, np.full((1, 5), spread)),
         alpha=np.array([paper.PENDULUM_ALPHA]),
-        riccati=np.asarray(controller.riccati),
+        riccati=np.asarray(controller.design.riccati),
         gain_centres=np.array([1.0 / 0.02]),
         gain_spreads=np.array([1.0 / 0.01]),
         gain_credits=np.array([[1.0]]),
@@ -342,7 +347,7 @@ def numpy_pendulum(controller: Controller) -> NumpyController:
         symmetric=False,
         adapt_spreads=True,
         frozen=controller.frozen,
-        **controller.parameters(),
+        **_blocks(controller.parameters),
     )
 
 
@@ -352,7 +357,7 @@ def numpy_robot(controller: Controller, deadzone: float = paper.ROBOT_DEADZONES[
     return NumpyController(
         degrees=_robot_degrees,
         alpha=np.array([paper.ROBOT_ALPHA, paper.ROBOT_ALPHA]),
-        riccati=np.asarray(controller.riccati),
+        riccati=np.asarray(controller.design.riccati),
         gain_centres=np.array([1.0 / 0.005, 1.0 / 0.005]),
         gain_spreads=np.array([1.0, 1.0]),
         gain_credits=np.array([[1.0 / 3000.0, 1.0 / 2000.0], [1.0 / 2000.0, 1.0 / 3000.0]]),
@@ -365,7 +370,7 @@ def numpy_robot(controller: Controller, deadzone: float = paper.ROBOT_DEADZONES[
         symmetric=True,
         adapt_spreads=False,
         frozen=controller.frozen,
-        **controller.parameters(),
+        **_blocks(controller.parameters),
     )
 
 
@@ -611,9 +616,9 @@ def _steps(report: dict[str, Any], settings: Settings, say: Callable[[str], None
     results, checks = report["results"], report["checks"]
     for plant_name, (make, twin, plant) in setups.items():
         controller = make()
-        initial = controller.parameters()
+        initial = controller.parameters
         mirror = twin(controller)
-        n, p = controller.n, controller.p
+        n, p = controller.subsystems, controller.order
         ref = np.asarray(plant.reference(0.0), dtype=np.float64)
         states = {
             # The paper's initial state against y_d(0): a large error, so the step adapts.
@@ -630,14 +635,14 @@ def _steps(report: dict[str, Any], settings: Settings, say: Callable[[str], None
             checks[f"{plant_name}.{zone}.numpy_max_abs_u_difference"] = float(np.max(np.abs(twin_first.u - first.u)))
 
             def reset(c: Any = controller, m: Any = mirror) -> None:
-                c.set_parameters(**initial)
-                m.set_parameters(**initial)
+                c.set_parameters(initial)
+                m.set_parameters(**_blocks(initial))
 
             label = "adapts" if first.adapted else "in the deadzone, no adaptation"
             say(f"  {plant_name} step, {zone} the deadzone ({label})")
             results[f"{plant_name}.step.{zone}"] = measure(
                 functools.partial(controller.step, x, ref, DT),
-                f"Controller.step, {plant_name} (m = {controller.m}, n = {n}), {zone} the deadzone ({label})",
+                f"Controller.step, {plant_name} (m = {controller.rules}, n = {n}), {zone} the deadzone ({label})",
                 settings,
                 settings.step_number,
                 reset,
@@ -650,8 +655,8 @@ def _steps(report: dict[str, Any], settings: Settings, say: Callable[[str], None
                 reset,
             )
         x = states["outside"]
-        controller.set_parameters(**initial)
-        mirror.set_parameters(**initial)
+        controller.set_parameters(initial)
+        mirror.set_parameters(**_blocks(initial))
         say(f"  {plant_name} evaluate")
         results[f"{plant_name}.evaluate"] = measure(
             functools.partial(controller.evaluate, x, ref), f"Controller.evaluate, {plant_name} (inference only)", settings

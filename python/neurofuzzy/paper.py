@@ -54,7 +54,7 @@ from typing import Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from neurofuzzy._core import Controller, GridRuleBase, Membership, Shape, fit_credits
+from neurofuzzy._core import Controller, Design, GridRuleBase, Membership, Parameters, Shape, fit_credits
 from neurofuzzy.plants import InvertedPendulum, TwoLinkRobot
 from neurofuzzy.simulate import SimulationResult, simulate
 
@@ -197,7 +197,7 @@ def pendulum_controller(seed: int = 0, deadzone: float = PENDULUM_DEADZONE, froz
     omega = np.ones((1, 1, m))
     # theta_c is the product omega c_u (DESIGN.md section 4): with omega = 1 it equals c_u.
     theta_c = omega[0, 0] * pendulum_initial_centres(seed, m)
-    controller = Controller(
+    design = Design(
         base,
         np.array([PENDULUM_ALPHA]),
         q=Q,
@@ -216,10 +216,8 @@ def pendulum_controller(seed: int = 0, deadzone: float = PENDULUM_DEADZONE, froz
         projection="componentwise",
         symmetric=False,
         adapt_spreads=True,
-        theta_c=theta_c[np.newaxis, :],
-        theta_a=np.zeros((1, m)),
-        omega=omega,
     )
+    controller = Controller(design, Parameters(theta_c[np.newaxis, :], np.zeros((1, m)), omega))
     controller.freeze(frozen)
     return controller
 
@@ -259,21 +257,21 @@ def robot_fit_states() -> NDArray[np.float64]:
     return np.array([reference(PERIOD * k / FIT_POINTS)[:, :2].ravel() for k in range(FIT_POINTS)])
 
 
-def robot_initial_credits(controller: Controller) -> dict[str, Any]:
-    """The least-squares credits of section 6.2 for ``controller``: ``omega`` with ``G-hat(x_k) ~ G0(x_k)``.
+def robot_initial_credits(design: Design) -> dict[str, Any]:
+    """The least-squares credits of section 6.2 for ``design``: ``omega`` with ``G-hat(x_k) ~ G0(x_k)``.
 
     ``G0`` is the nominal robot's ``M^-1`` at the points of :func:`robot_fit_states`; with 32 points and 256 rules
     the fit is the minimum-norm solution.
 
     Parameters
     ----------
-    controller : Controller
-        The robot's controller (its rule bases give the regressors).
+    design : Design
+        The robot's design (its rule bases give the regressors).
     """
     states = robot_fit_states()
     nominal = nominal_robot()
     g0 = np.array([nominal.gain(x) for x in states])
-    return dict(fit_credits(controller, states, g0, method="minimum_norm", tolerance=1e-10))
+    return dict(fit_credits(design, states, g0, method="minimum_norm", tolerance=1e-10))
 
 
 def robot_controller(deadzone: float = ROBOT_DEADZONES[0], seed: int = 0, frozen: bool = False) -> Controller:
@@ -290,7 +288,7 @@ def robot_controller(deadzone: float = ROBOT_DEADZONES[0], seed: int = 0, frozen
     """
     base = robot_rule_base()
     m = base.rules
-    controller = Controller(
+    design = Design(
         base,
         np.array([ROBOT_ALPHA, ROBOT_ALPHA]),
         q=Q,
@@ -313,14 +311,14 @@ def robot_controller(deadzone: float = ROBOT_DEADZONES[0], seed: int = 0, frozen
         symmetric=True,
         adapt_spreads=False,
     )
-    omega = np.asarray(robot_initial_credits(controller)["omega"], dtype=np.float64)
+    omega = np.asarray(robot_initial_credits(design)["omega"], dtype=np.float64)
     rng = SplitMix64(seed)
     theta_c = np.zeros((2, m))
     for i in range(2):
         for j in range(m):
             # theta_c_i = omega_ii c_u,i (DESIGN.md section 4), drawn joint by joint, rule by rule, as in Rust.
             theta_c[i, j] = omega[i, i, j] * rng.uniform(-50.0, 50.0)
-    controller.set_parameters(theta_c=theta_c, theta_a=np.zeros((2, m)), omega=omega)
+    controller = Controller(design, Parameters(theta_c, np.zeros((2, m)), omega))
     controller.freeze(frozen)
     return controller
 

@@ -164,7 +164,8 @@ where
     ///
     /// # Errors
     /// [`Error::Dimension`] for a size other than the design's, [`Error::NonFinite`] for NaN or infinity,
-    /// [`Error::OutOfRange`] for a component outside M widened by ε*, [`Error::Inconsistent`] for credits that
+    /// [`Error::OutOfRange`] for a component outside M widened by ε* (component-wise projection only),
+    /// [`Error::Inconsistent`] for credits that
     /// are not symmetric in the symmetric variant. On error nothing changes.
     pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
         let d = &self.design;
@@ -173,10 +174,14 @@ where
         all_finite("theta_c", parameters.theta_c.iter())?;
         all_finite("theta_a", parameters.theta_a.iter())?;
         all_finite("omega", parameters.omega.iter())?;
-        let b = d.bounds;
-        within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
-        within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
-        within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
+        // The radial projection (36)-(37) does not clamp, so its steps can leave the box: a restore must accept
+        // every state they reach.
+        if d.projection == Projection::Componentwise {
+            let b = d.bounds;
+            within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
+            within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
+            within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
+        }
         if d.symmetric && !parameters.credits_symmetric() {
             return Err(Error::Inconsistent(
                 "the symmetric variant (39) needs omega_ij = omega_ji exactly",

@@ -1,27 +1,28 @@
-//! The adaptive controller, mirroring `nfcore::{design, parameters, controller}` with runtime (`Dyn`) sizes:
-//! the design is built and validated once in the constructor, the step reuses preallocated buffers.
+//! The adaptive controller, mirroring `nfcore::controller` with runtime (`Dyn`) sizes: built from a [`Design`]
+//! and [`Parameters`], stepped through preallocated buffers.
+//!
+//! One controller may be shared by Python threads: a mutex serialises its calls, and a thread waiting for it
+//! waits without the GIL. A large controller's step runs without the GIL, so controllers in different threads
+//! step in parallel.
+
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use nalgebra::{DMatrix, DVector, Dyn};
-use nfcore::riccati;
-use nfcore::{Bounds, Counters, Design, Gains, Parameters, Projection, Reference, Settings, Supervisor};
+use nfcore::{Counters, Reference};
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::{read_into, read_shape, scalar_or_shape, to_array};
-use crate::error::{self, from_core};
-use crate::membership::Shape;
-use crate::rule_base::GridRuleBase;
+use crate::convert::{self, flag, instance, read_into, real, to_array};
+use crate::design::{Design, Keys};
+use crate::error::from_core;
+use crate::parameters::Parameters;
 
 pub(crate) type CoreController = nfcore::Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
-pub(crate) type CoreDesign = Design<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
 
-/// One GridRuleBase shared by every subsystem, or one per subsystem.
-#[derive(FromPyObject)]
-enum RuleBases {
-    Shared(GridRuleBase),
-    Each(Vec<GridRuleBase>),
-}
+/// Rules × subsystems from which a step releases the GIL: below it, the step is shorter than handing the GIL
+/// over and back.
+const DETACH_MIN_WORK: usize = 32;
 
 /// What one control step did.
 ///
@@ -51,11 +52,11 @@ enum RuleBases {
 /// Examples
 /// --------
 /// >>> import numpy as np
-/// >>> from neurofuzzy import Controller, GridRuleBase, Membership
+/// >>> from neurofuzzy import Controller, Design, GridRuleBase, Membership
 /// >>> base = GridRuleBase([0], [[Membership.gaussian(0.0, 1.0)]])
-/// >>> c = Controller(base, [[10.0, 100.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
-/// ...                bound_centres=10.0, bound_spreads=1.0, bound_credits=2.0, deadzone=0.0)
-/// >>> result = c.step(np.zeros(2), np.zeros((1, 3)), 1e-3)
+/// >>> d = Design(base, [[10.0, 100.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
+/// ...            bound_centres=10.0, bound_spreads=1.0, bound_credits=2.0, deadzone=0.0)
+/// >>> result = Controller(d).step(np.zeros(2), np.zeros((1, 3)), 1e-3)
 /// >>> result.u.tolist(), result.adapted
 /// ([0.0], False)
 #[pyclass(module = "neurofuzzy", frozen, get_all)]
@@ -99,74 +100,20 @@ fn py_bool(value: bool) -> &'static str {
 ///
 /// Parameters
 /// ----------
-/// rule_bases : GridRuleBase or sequence of GridRuleBase
-///     The x-rule base of every subsystem (one shared) or of each subsystem (``n`` of them, with equal rule
-///     counts). Each reads the state ``x = (y_1, y_1', ..., y_1^(p-1), y_2, ...)``.
-/// alpha : array_like
-///     Shape ``(n, p)``: row ``i`` is ``alpha_i`` of (24), ``alpha[i, 0]`` multiplying the position error; all
-///     ``> 0``.
-/// q : float or array_like
-///     The weight ``Q_i`` of (35): a float (``q I``), a ``(p, p)`` array for every subsystem or ``(n, p, p)``.
-///     Default 10.0. Unused when ``riccati`` is given.
-/// rho : float
-///     The attenuation level of (35), ``> gamma*``. Default 0.5. Unused when ``riccati`` is given.
-/// riccati : array_like, optional
-///     Explicit ``P_i`` matrices, shape ``(n, p, p)``, symmetric positive definite.
-/// shape : Shape, optional
-///     The consequent shape whose inverse gives the spread regressor; default TYPE III with ``b = 2``.
-/// gain_centres : float or array_like
-///     The adaptation gains ``R_i^-1`` of ``theta_c``: a float or shape ``(n,)``, ``> 0``.
-/// gain_spreads : float or array_like
-///     The gains of ``theta_a``: a float or shape ``(n,)``, ``> 0``.
-/// gain_credits : float or array_like
-///     The gains of ``omega_ij``: a float or shape ``(n, n)``, ``> 0`` (symmetric in the symmetric variant).
-/// bound_centres : float
-///     The box ``M`` of (36) on every ``|theta_c|`` component, ``> 0``.
-/// bound_spreads : float
-///     The bound on every ``|theta_a|`` component, ``> 0``.
-/// bound_credits : float
-///     The bound on every ``|omega|`` component, ``> 0``.
-/// boundary_layer : float
-///     The boundary layer ``eps*`` of (37), ``> 0``. Default 0.05.
-/// deadzone : float
-///     The deadzone size ``d_0 >= 0`` of (36).
-/// supervisor : {"spd", "general"}
-///     ``"spd"`` keeps the eigenvalues of the symmetric part of ``G^`` at or above ``delta`` (plants with a
-///     symmetric positive definite ``G``); ``"general"`` keeps ``G^_ii >= delta_diagonal`` and shrinks the
-///     coupling until ``sigma_min(G^) >= delta_singular``.
-/// delta : float
-///     The eigenvalue floor of ``"spd"``, and the default ``delta_diagonal``. Default 0.1.
-/// delta_diagonal : float, optional
-///     The diagonal floor of ``"general"`` (default ``delta``).
-/// delta_singular : float, optional
-///     The singular-value floor of ``"general"``, ``<= delta_diagonal`` (default ``delta_diagonal``).
-/// projection : {"componentwise", "radial"}
-///     The projection onto the box ``M``: smooth per component (keeps every bound) or the paper's radial
-///     (36)-(37).
-/// symmetric : bool
-///     The symmetric-G variant (39): one shared rule base, ``omega_ij = omega_ji`` kept exactly.
-/// adapt_spreads : bool
-///     Whether ``theta_a`` adapts. Default True.
-/// theta_c : array_like, optional
-///     Initial ``theta_c``, shape ``(n, m)``; default zeros.
-/// theta_a : array_like, optional
-///     Initial ``theta_a``, shape ``(n, m)``; default zeros.
-/// omega : array_like, optional
-///     Initial credits, shape ``(n, n, m)`` with ``omega[i, j] = omega_ij``; default ones for ``omega_ii`` and
-///     zeros off the diagonal.
+/// design : Design
+///     What is chosen once: rule bases, ``alpha``, ``P``, gains, bounds, deadzone, supervisor.
+/// parameters : Parameters, optional
+///     The learned parameters to start from; default :meth:`Parameters.initial` of the design.
 ///
 /// Raises
 /// ------
 /// DimensionError
-///     If an array has the wrong shape (the message names it, with the shape it had and the one it needs).
+///     If ``parameters`` does not have the design's sizes.
 /// DesignError
-///     If a gain, bound or ``alpha`` is not positive, the deadzone is negative, a setting is unknown, the
-///     symmetric variant lacks a shared rule base or symmetric gains, or an initial parameter lies outside the
-///     box.
-/// InfeasibleDesignError
-///     If ``rho`` is below ``gamma*`` of some subsystem.
-/// NonFiniteError
-///     If a value is NaN or infinite.
+///     If a parameter lies outside the box ``M`` widened by ``eps*``, or the credits are not symmetric in the
+///     symmetric variant.
+/// TypeError
+///     If ``design`` is not a Design or ``parameters`` not Parameters.
 ///
 /// Notes
 /// -----
@@ -178,186 +125,63 @@ fn py_bool(value: bool) -> &'static str {
 ///     u    = G^-1 (f + r)                                                      (32)
 ///     theta_i += dt R_i^-1 w_i sigma_i,   w_i = (-a_i, s_i, a_i u_1, ..., a_i u_n)    (34)
 ///
+/// A controller is safe to share between threads: its calls are serialised.
+///
 /// Examples
 /// --------
-/// >>> import numpy as np
-/// >>> from neurofuzzy import Controller, GridRuleBase, Membership
+/// >>> from neurofuzzy import Controller, Design, GridRuleBase, Membership, Parameters
 /// >>> base = GridRuleBase([0, 1], [[Membership.gaussian(-1.0, 1.0), Membership.gaussian(1.0, 1.0)]] * 2)
-/// >>> c = Controller(base, [[10.0, 100.0]], gain_centres=50.0, gain_spreads=100.0, gain_credits=1.0,
-/// ...                bound_centres=15.0, bound_spreads=6.0, bound_credits=2.0, deadzone=0.0)
-/// >>> c.n, c.p, c.m
+/// >>> d = Design(base, [[10.0, 100.0]], gain_centres=50.0, gain_spreads=100.0, gain_credits=1.0,
+/// ...            bound_centres=15.0, bound_spreads=6.0, bound_credits=2.0, deadzone=0.0)
+/// >>> c = Controller(d)
+/// >>> c.subsystems, c.order, c.rules
 /// (1, 2, 4)
 /// >>> result = c.step([0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3)
 /// >>> result.adapted, round(float(result.u[0]), 3)
-/// (True, -0.647)
-#[pyclass(module = "neurofuzzy")]
+/// (True, -1.0)
+/// >>> c.parameters == Parameters.initial(d)
+/// False
+#[pyclass(module = "neurofuzzy", frozen)]
 pub struct Controller {
+    design: Py<Design>,
+    /// Whether a step releases the GIL.
+    detach: bool,
+    inner: Mutex<Inner>,
+}
+
+/// The controller's mutable part, behind the mutex.
+struct Inner {
     core: CoreController,
-    /// The state buffer: column `i` is `x_i`.
+    /// The state buffer of the next call: column `i` is `x_i`.
     x: DMatrix<f64>,
-    /// The reference as read, `(n, p+1)` in C order.
+    /// The reference of the next call as read, `(n, p+1)` in C order.
     reference_rows: Vec<f64>,
-    /// The reference buffer.
+    /// The reference buffer of the next call.
     reference: Reference<f64, Dyn, Dyn>,
+    /// The inputs of the last call that succeeded (their firing strengths are the controller's), if any.
+    last_x: DMatrix<f64>,
+    last_reference_rows: Vec<f64>,
+    has_last: bool,
+    /// The adaptation errors of the last step.
+    sigma: Vec<f64>,
 }
 
-/// A string setting, with a design error listing the allowed values.
-fn choice<'a>(name: &str, value: &str, allowed: &[&'a str]) -> PyResult<&'a str> {
-    allowed
-        .iter()
-        .copied()
-        .find(|&a| a == value)
-        .ok_or_else(|| error::design(format!("`{name}` = {value:?} must be one of {allowed:?}")))
+/// What a step reports besides `u` and σ (owned, so it leaves the GIL-free part).
+#[derive(Clone, Copy)]
+struct Summary {
+    in_deadzone: bool,
+    adapted: bool,
+    projected: usize,
+    supervisor_raised: usize,
+    coupling_scale: f64,
+    supervised: bool,
+    lyapunov: f64,
 }
 
-/// A matrix from values in C order.
-fn row_major(rows: usize, cols: usize, values: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(rows, cols, values)
-}
-
-#[pymethods]
-impl Controller {
-    #[new]
-    #[pyo3(signature = (
-        rule_bases, alpha, *, q = None, rho = 0.5, riccati = None, shape = None, gain_centres, gain_spreads,
-        gain_credits, bound_centres, bound_spreads, bound_credits, boundary_layer = 0.05, deadzone,
-        supervisor = "spd", delta = 0.1, delta_diagonal = None, delta_singular = None,
-        projection = "componentwise", symmetric = false, adapt_spreads = true, theta_c = None, theta_a = None,
-        omega = None
-    ))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        rule_bases: RuleBases,
-        alpha: &Bound<'_, PyAny>,
-        q: Option<&Bound<'_, PyAny>>,
-        rho: f64,
-        riccati: Option<&Bound<'_, PyAny>>,
-        shape: Option<Shape>,
-        gain_centres: &Bound<'_, PyAny>,
-        gain_spreads: &Bound<'_, PyAny>,
-        gain_credits: &Bound<'_, PyAny>,
-        bound_centres: f64,
-        bound_spreads: f64,
-        bound_credits: f64,
-        boundary_layer: f64,
-        deadzone: f64,
-        supervisor: &str,
-        delta: f64,
-        delta_diagonal: Option<f64>,
-        delta_singular: Option<f64>,
-        projection: &str,
-        symmetric: bool,
-        adapt_spreads: bool,
-        theta_c: Option<&Bound<'_, PyAny>>,
-        theta_a: Option<&Bound<'_, PyAny>>,
-        omega: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let (alpha_shape, alpha_values) = crate::convert::read_any(alpha, "alpha")?;
-        let (n, p) = match *alpha_shape {
-            [n, p] if n > 0 && p > 0 => (n, p),
-            _ => return Err(error::dimension("alpha", &alpha_shape, "(n, p) with n, p >= 1")),
-        };
-        let bases: Vec<GridRuleBase> = match rule_bases {
-            RuleBases::Shared(base) => vec![base; n],
-            RuleBases::Each(bases) if bases.len() == n => bases,
-            RuleBases::Each(bases) => {
-                return Err(error::dimension(
-                    "rule_bases",
-                    &[bases.len()],
-                    &format!("({n},) to match alpha"),
-                ));
-            }
-        };
-        // alpha: row i is α_i, which is column i of nfcore's p×n matrix: the same memory.
-        let alpha_matrix = DMatrix::from_column_slice(p, n, &alpha_values);
-
-        let riccati_matrices: Vec<DMatrix<f64>> = match riccati {
-            Some(given) => read_shape(given, "riccati", &[n, p, p])?
-                .chunks_exact(p * p)
-                .map(|c| row_major(p, p, c))
-                .collect(),
-            None => {
-                let weights = match q {
-                    None => vec![DMatrix::identity(p, p) * 10.0; n],
-                    Some(q) => q_matrices(q, n, p)?,
-                };
-                let b = riccati::input_vector(Dyn(p));
-                let mut out = Vec::with_capacity(n);
-                for (i, weight) in weights.iter().enumerate() {
-                    let a = from_core(riccati::companion(&DVector::from_column_slice(
-                        alpha_matrix.column(i).as_slice(),
-                    )))?;
-                    out.push(from_core(riccati::solve(&a, &b, weight, rho))?.p);
-                }
-                out
-            }
-        };
-
-        let gains = Gains {
-            centres: DVector::from_vec(scalar_or_shape(gain_centres, "gain_centres", &[n])?),
-            spreads: DVector::from_vec(scalar_or_shape(gain_spreads, "gain_spreads", &[n])?),
-            credits: row_major(n, n, &scalar_or_shape(gain_credits, "gain_credits", &[n, n])?),
-        };
-        let supervisor = match choice("supervisor", supervisor, &["spd", "general"])? {
-            "spd" => {
-                if delta_diagonal.is_some() || delta_singular.is_some() {
-                    return Err(error::design(
-                        "`delta_diagonal` and `delta_singular` apply only with supervisor=\"general\"".into(),
-                    ));
-                }
-                Supervisor::SymmetricPositiveDefinite { delta }
-            }
-            _ => {
-                let delta_diagonal = delta_diagonal.unwrap_or(delta);
-                Supervisor::General {
-                    delta_diagonal,
-                    delta_singular: delta_singular.unwrap_or(delta_diagonal),
-                }
-            }
-        };
-        let projection = match choice("projection", projection, &["componentwise", "radial"])? {
-            "componentwise" => Projection::Componentwise,
-            _ => Projection::Radial,
-        };
-        let settings = Settings {
-            bounds: Bounds {
-                centres: bound_centres,
-                spreads: bound_spreads,
-                credits: bound_credits,
-                boundary_layer,
-            },
-            deadzone,
-            supervisor,
-            projection,
-            symmetric,
-            adapt_spreads,
-        };
-        let shape = shape.map_or(nfcore::Shape::TypeIII { b: 2.0 }, |s| s.0);
-        let design = from_core(CoreDesign::new(
-            DVector::from_iterator(n, bases.into_iter().map(|b| b.0)),
-            shape,
-            alpha_matrix,
-            DVector::from_vec(riccati_matrices),
-            gains,
-            settings,
-        ))?;
-
-        let m = design.rules();
-        let theta_c = match theta_c {
-            Some(v) => read_shape(v, "theta_c", &[n, m])?,
-            None => vec![0.0; n * m],
-        };
-        let theta_a = match theta_a {
-            Some(v) => read_shape(v, "theta_a", &[n, m])?,
-            None => vec![0.0; n * m],
-        };
-        let omega = match omega {
-            Some(v) => read_shape(v, "omega", &[n, n, m])?,
-            None => unit_credits(n, m),
-        };
-        let parameters = from_core(Parameters::from_slices(n, m, &theta_c, &theta_a, &omega))?;
-        let core = from_core(CoreController::new(design, parameters))?;
-        Ok(Self {
+impl Inner {
+    fn new(core: CoreController) -> Self {
+        let (n, p) = (core.design().subsystems(), core.design().order());
+        Self {
             core,
             x: DMatrix::zeros(p, n),
             reference_rows: vec![0.0; n * (p + 1)],
@@ -365,25 +189,110 @@ impl Controller {
                 trajectory: DMatrix::zeros(p, n),
                 feedforward: DVector::zeros(n),
             },
+            last_x: DMatrix::zeros(p, n),
+            last_reference_rows: vec![0.0; n * (p + 1)],
+            has_last: false,
+            sigma: vec![0.0; n],
+        }
+    }
+
+    /// Copies `x` and `reference` into the buffers of the next call, checking their shapes.
+    fn load(&mut self, x: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (n, p) = (self.x.ncols(), self.x.nrows());
+        read_into(
+            x,
+            "x",
+            |s| s == [n * p] || s == [n, p],
+            || format!("({},) or ({n}, {p})", n * p),
+            self.x.as_mut_slice(),
+        )?;
+        read_into(
+            reference,
+            "reference",
+            |s| s == [n, p + 1],
+            || format!("({n}, {})", p + 1),
+            &mut self.reference_rows,
+        )?;
+        fill_reference(&self.reference_rows, p, &mut self.reference);
+        Ok(())
+    }
+
+    /// Remembers the inputs just used, after a call succeeded.
+    fn succeeded(&mut self) {
+        self.last_x.copy_from(&self.x);
+        self.last_reference_rows.copy_from_slice(&self.reference_rows);
+        self.has_last = true;
+    }
+
+    /// One step on the loaded inputs.
+    fn step(&mut self, dt: f64) -> nfcore::Result<Summary> {
+        let report = self.core.step(&self.x, &self.reference, dt)?;
+        self.sigma.copy_from_slice(report.sigma.as_slice());
+        let summary = Summary {
+            in_deadzone: report.in_deadzone,
+            adapted: report.adapted,
+            projected: report.projected,
+            supervisor_raised: report.supervisor.raised,
+            coupling_scale: report.supervisor.coupling_scale,
+            supervised: report.supervisor.intervened(),
+            lyapunov: report.lyapunov,
+        };
+        self.succeeded();
+        Ok(summary)
+    }
+
+    /// The control on the loaded inputs, without adapting.
+    fn evaluate(&mut self) -> nfcore::Result<()> {
+        self.core.evaluate(&self.x, &self.reference)?;
+        self.succeeded();
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    #[pyo3(signature = (design, parameters = None))]
+    fn new(design: &Bound<'_, PyAny>, parameters: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let design = design
+            .cast::<Design>()
+            .map_err(|_| convert::wrong_type("design", "a Design", design))?;
+        let core_design = design.get();
+        let parameters = match parameters {
+            Some(p) => instance::<Parameters>(p, "parameters")?,
+            None => Parameters::initial_for(core_design),
+        };
+        let core = from_core(CoreController::new(core_design.0.clone(), parameters.0))?;
+        let work = core_design.0.rules().saturating_mul(core_design.0.subsystems());
+        Ok(Self {
+            design: design.clone().unbind(),
+            detach: work >= DETACH_MIN_WORK,
+            inner: Mutex::new(Inner::new(core)),
         })
+    }
+
+    /// The design.
+    #[getter]
+    fn design(&self, py: Python<'_>) -> Py<Design> {
+        self.design.clone_ref(py)
     }
 
     /// The number of subsystems ``n``.
     #[getter]
-    fn n(&self) -> usize {
-        self.core.design().subsystems()
+    fn subsystems(&self) -> usize {
+        self.design.get().0.subsystems()
     }
 
-    /// The relative degree ``p``.
+    /// The order ``p`` (relative degree).
     #[getter]
-    fn p(&self) -> usize {
-        self.core.design().order()
+    fn order(&self) -> usize {
+        self.design.get().0.order()
     }
 
     /// The number of rules ``m`` of each rule base.
     #[getter]
-    fn m(&self) -> usize {
-        self.core.design().rules()
+    fn rules(&self) -> usize {
+        self.design.get().0.rules()
     }
 
     /// One control step: measures ``x``, tracks ``reference`` and adapts over the control period ``dt``.
@@ -407,34 +316,44 @@ impl Controller {
     /// DimensionError
     ///     If ``x`` or ``reference`` has the wrong shape.
     /// NonFiniteError
-    ///     If an input is NaN or infinite.
+    ///     If an input is NaN or infinite, or the step's arithmetic overflows (the message names the quantity).
     /// DesignError
     ///     If ``dt <= 0``.
     /// SingularError
     ///     If the supervised estimate of ``G`` could not be solved.
+    /// TypeError
+    ///     If an argument is not numeric (``dt`` must be a float or int, not a bool).
     ///
     /// Notes
     /// -----
-    /// On error no parameter or counter changes.
+    /// On error no parameter, counter or buffer changes.
     fn step(
-        &mut self,
+        &self,
         py: Python<'_>,
         x: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
-        dt: f64,
+        dt: &Bound<'_, PyAny>,
     ) -> PyResult<StepResult> {
-        self.load(x, reference)?;
-        let report = from_core(self.core.step(&self.x, &self.reference, dt))?;
+        let dt = real(dt, "dt")?;
+        let mut guard = self.lock(py);
+        let inner = &mut *guard;
+        inner.load(x, reference)?;
+        let outcome = if self.detach {
+            py.detach(|| inner.step(dt))
+        } else {
+            inner.step(dt)
+        };
+        let summary = from_core(outcome)?;
         Ok(StepResult {
-            u: PyArray1::from_slice(py, report.u.as_slice()).unbind(),
-            sigma: PyArray1::from_slice(py, report.sigma.as_slice()).unbind(),
-            in_deadzone: report.in_deadzone,
-            adapted: report.adapted,
-            projected: report.projected,
-            supervisor_raised: report.supervisor.raised,
-            coupling_scale: report.supervisor.coupling_scale,
-            supervised: report.supervisor.intervened(),
-            lyapunov: report.lyapunov,
+            u: PyArray1::from_slice(py, inner.core.control().as_slice()).unbind(),
+            sigma: PyArray1::from_slice(py, &inner.sigma).unbind(),
+            in_deadzone: summary.in_deadzone,
+            adapted: summary.adapted,
+            projected: summary.projected,
+            supervisor_raised: summary.supervisor_raised,
+            coupling_scale: summary.coupling_scale,
+            supervised: summary.supervised,
+            lyapunov: summary.lyapunov,
         })
     }
 
@@ -457,18 +376,25 @@ impl Controller {
     /// DimensionError
     ///     If ``x`` or ``reference`` has the wrong shape.
     /// NonFiniteError
-    ///     If an input is NaN or infinite.
+    ///     If an input is NaN or infinite, or the arithmetic overflows.
     /// SingularError
     ///     If the supervised estimate of ``G`` could not be solved.
     fn evaluate<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         reference: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.load(x, reference)?;
-        let u = from_core(self.core.evaluate(&self.x, &self.reference))?;
-        Ok(PyArray1::from_slice(py, u.as_slice()))
+        let mut guard = self.lock(py);
+        let inner = &mut *guard;
+        inner.load(x, reference)?;
+        let outcome = if self.detach {
+            py.detach(|| inner.evaluate())
+        } else {
+            inner.evaluate()
+        };
+        from_core(outcome)?;
+        Ok(PyArray1::from_slice(py, inner.core.control().as_slice()))
     }
 
     /// The cascade view of section 4.2, (26)-(31), for inspection: no supervisor, no adaptation.
@@ -496,13 +422,16 @@ impl Controller {
     /// SingularError
     ///     If ``D^`` or ``G^`` is singular.
     fn cascade<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         reference: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        self.load(x, reference)?;
-        let cascade = from_core(self.core.cascade(&self.x, &self.reference))?;
+        let mut guard = self.lock(py);
+        let inner = &mut *guard;
+        inner.load(x, reference)?;
+        let cascade = from_core(inner.core.cascade(&inner.x, &inner.reference))?;
+        inner.succeeded();
         let n = cascade.u.len();
         let dict = PyDict::new(py);
         let square = |m: &DMatrix<f64>| to_array(py, &[n, n], m.transpose().as_slice().to_vec());
@@ -517,65 +446,34 @@ impl Controller {
     }
 
     /// A copy of the learned parameters.
-    ///
-    /// Returns
-    /// -------
-    /// dict
-    ///     ``theta_c`` and ``theta_a`` of shape ``(n, m)`` and ``omega`` of shape ``(n, n, m)`` with
-    ///     ``omega[i, j] = omega_ij``.
-    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (n, m) = (self.n(), self.m());
-        let theta = self.core.parameters();
-        let dict = PyDict::new(py);
-        dict.set_item("theta_c", to_array(py, &[n, m], theta.theta_c.as_slice().to_vec())?)?;
-        dict.set_item("theta_a", to_array(py, &[n, m], theta.theta_a.as_slice().to_vec())?)?;
-        dict.set_item("omega", to_array(py, &[n, n, m], theta.omega.as_slice().to_vec())?)?;
-        Ok(dict)
+    #[getter]
+    fn parameters(&self, py: Python<'_>) -> Parameters {
+        Parameters(self.lock(py).core.parameters().clone())
     }
 
-    /// Replaces some or all learned parameters; the others keep their values.
+    /// Replaces the learned parameters whole (a checkpoint restore).
     ///
     /// Parameters
     /// ----------
-    /// theta_c : array_like, optional
-    ///     Shape ``(n, m)``.
-    /// theta_a : array_like, optional
-    ///     Shape ``(n, m)``.
-    /// omega : array_like, optional
-    ///     Shape ``(n, n, m)``; symmetric in ``(i, j)`` for the symmetric variant.
+    /// parameters : Parameters
+    ///     With the design's sizes; every component inside the box ``M`` widened by ``eps*``; credits symmetric
+    ///     in the symmetric variant. :meth:`Parameters.replace` changes some blocks of :attr:`parameters`.
     ///
     /// Raises
     /// ------
     /// DimensionError
-    ///     If an array has the wrong shape.
-    /// NonFiniteError
-    ///     If a value is NaN or infinite.
+    ///     If the sizes differ from the design's.
     /// DesignError
-    ///     If a component lies outside the box ``M`` widened by ``eps*``, or the credits are not symmetric in
-    ///     the symmetric variant.
+    ///     If a component lies outside the box, or the credits are not symmetric in the symmetric variant.
+    /// TypeError
+    ///     If ``parameters`` is not Parameters.
     ///
     /// Notes
     /// -----
     /// The new parameters are validated whole: on error nothing changes.
-    #[pyo3(signature = (theta_c = None, theta_a = None, omega = None))]
-    fn set_parameters(
-        &mut self,
-        theta_c: Option<&Bound<'_, PyAny>>,
-        theta_a: Option<&Bound<'_, PyAny>>,
-        omega: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
-        let (n, m) = (self.n(), self.m());
-        let mut next = self.core.parameters().clone();
-        if let Some(v) = theta_c {
-            next.theta_c.copy_from_slice(&read_shape(v, "theta_c", &[n, m])?);
-        }
-        if let Some(v) = theta_a {
-            next.theta_a.copy_from_slice(&read_shape(v, "theta_a", &[n, m])?);
-        }
-        if let Some(v) = omega {
-            next.omega.copy_from_slice(&read_shape(v, "omega", &[n, n, m])?);
-        }
-        from_core(self.core.set_parameters(next))
+    fn set_parameters(&self, py: Python<'_>, parameters: &Bound<'_, PyAny>) -> PyResult<()> {
+        let parameters = instance::<Parameters>(parameters, "parameters")?;
+        from_core(self.lock(py).core.set_parameters(parameters.0))
     }
 
     /// The Euclidean norms of ``theta_c_i``, ``theta_a_i`` and ``(omega_i1, ..., omega_in)`` per subsystem.
@@ -585,8 +483,9 @@ impl Controller {
     /// numpy.ndarray
     ///     Shape ``(n, 3)``.
     fn parameter_norms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.n();
-        let theta = self.core.parameters();
+        let n = self.subsystems();
+        let guard = self.lock(py);
+        let theta = guard.core.parameters();
         let values = (0..n)
             .flat_map(|i| {
                 let (c, a, w) = theta.norms(i).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
@@ -602,15 +501,22 @@ impl Controller {
     /// ----------
     /// frozen : bool
     ///     Whether to freeze. Default True.
-    #[pyo3(signature = (frozen = true))]
-    fn freeze(&mut self, frozen: bool) {
-        self.core.freeze(frozen);
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     If ``frozen`` is not a bool.
+    #[pyo3(signature = (frozen = None), text_signature = "(self, frozen=True)")]
+    fn freeze(&self, py: Python<'_>, frozen: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let frozen = convert::flag_or(frozen, "frozen", true)?;
+        self.lock(py).core.freeze(frozen);
+        Ok(())
     }
 
     /// Whether adaptation is frozen.
     #[getter]
-    fn frozen(&self) -> bool {
-        self.core.frozen()
+    fn frozen(&self, py: Python<'_>) -> bool {
+        self.lock(py).core.frozen()
     }
 
     /// Running totals since construction or the last :meth:`reset_counters`.
@@ -621,31 +527,17 @@ impl Controller {
     ///     ``steps``, ``adaptations``, ``deadzone`` (steps inside it), ``supervisor_interventions`` and
     ///     ``projections`` (components projected, summed over steps), all int.
     fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = self.core.counters();
+        let c = self.lock(py).core.counters();
         let dict = PyDict::new(py);
-        dict.set_item("steps", c.steps)?;
-        dict.set_item("adaptations", c.adaptations)?;
-        dict.set_item("deadzone", c.deadzone)?;
-        dict.set_item("supervisor_interventions", c.supervisor_interventions)?;
-        dict.set_item("projections", c.projections)?;
+        for (key, value) in counter_items(&c) {
+            dict.set_item(key, value)?;
+        }
         Ok(dict)
     }
 
     /// Zeroes the running totals.
-    fn reset_counters(&mut self) {
-        self.core.reset_counters();
-    }
-
-    /// The Riccati solutions ``P_i`` of (35), shape ``(n, p, p)``.
-    #[getter]
-    fn riccati<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (n, p) = (self.n(), self.p());
-        let d = self.core.design();
-        let values = (0..n)
-            .filter_map(|i| d.riccati(i))
-            .flat_map(|m| m.transpose().as_slice().to_vec())
-            .collect();
-        to_array(py, &[n, p, p], values)
+    fn reset_counters(&self, py: Python<'_>) {
+        self.lock(py).core.reset_counters();
     }
 
     /// The firing strengths ``a_i`` of subsystem ``i`` at the last step (or evaluation).
@@ -664,11 +556,12 @@ impl Controller {
     /// ------
     /// IndexError
     ///     If ``i`` is out of range.
-    fn strengths<'py>(&self, py: Python<'py>, i: i64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let a = usize::try_from(i)
-            .ok()
-            .and_then(|i| self.core.strengths(i))
-            .ok_or_else(|| error::index("i", i, self.n()))?;
+    /// TypeError
+    ///     If ``i`` is not an int.
+    fn strengths<'py>(&self, py: Python<'py>, i: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.subsystem(i)?;
+        let guard = self.lock(py);
+        let a = guard.core.strengths(i).unwrap_or(&[]);
         Ok(PyArray1::from_slice(py, a))
     }
 
@@ -688,134 +581,144 @@ impl Controller {
     /// ------
     /// IndexError
     ///     If ``i`` is out of range.
-    fn implication_locations<'py>(&self, py: Python<'py>, i: i64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let index = usize::try_from(i)
-            .ok()
-            .filter(|&i| i < self.n())
-            .ok_or_else(|| error::index("i", i, self.n()))?;
-        let mut out = vec![0.0; self.m()];
-        from_core(self.core.implication_locations(index, &mut out))?;
+    /// TypeError
+    ///     If ``i`` is not an int.
+    fn implication_locations<'py>(
+        &self,
+        py: Python<'py>,
+        i: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.subsystem(i)?;
+        let mut out = vec![0.0; self.rules()];
+        from_core(self.lock(py).core.implication_locations(i, &mut out))?;
         Ok(PyArray1::from_vec(py, out))
     }
 
-    /// The constructor arguments that rebuild this design (for pickling and :func:`copy.deepcopy`).
-    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let d = self.core.design();
-        let (n, p) = (self.n(), self.p());
-        let bases = PyList::empty(py);
-        for i in 0..n {
-            if let Some(base) = d.rule_base(i) {
-                bases.append(GridRuleBase(base.clone()))?;
-            }
-        }
-        let alpha = to_array(py, &[n, p], d.alpha().as_slice().to_vec())?;
-        let args = PyTuple::new(py, [bases.into_any(), alpha.into_any()])?;
-        let kwargs = PyDict::new(py);
-        let gains = d.gains();
-        let settings = d.settings();
-        kwargs.set_item("riccati", self.riccati(py)?)?;
-        kwargs.set_item("shape", Shape(d.shape()))?;
-        kwargs.set_item("gain_centres", to_array(py, &[n], gains.centres.as_slice().to_vec())?)?;
-        kwargs.set_item("gain_spreads", to_array(py, &[n], gains.spreads.as_slice().to_vec())?)?;
-        kwargs.set_item(
-            "gain_credits",
-            to_array(py, &[n, n], gains.credits.transpose().as_slice().to_vec())?,
-        )?;
-        kwargs.set_item("bound_centres", settings.bounds.centres)?;
-        kwargs.set_item("bound_spreads", settings.bounds.spreads)?;
-        kwargs.set_item("bound_credits", settings.bounds.credits)?;
-        kwargs.set_item("boundary_layer", settings.bounds.boundary_layer)?;
-        kwargs.set_item("deadzone", settings.deadzone)?;
-        match settings.supervisor {
-            Supervisor::SymmetricPositiveDefinite { delta } => {
-                kwargs.set_item("supervisor", "spd")?;
-                kwargs.set_item("delta", delta)?;
-            }
-            Supervisor::General {
-                delta_diagonal,
-                delta_singular,
-            } => {
-                kwargs.set_item("supervisor", "general")?;
-                kwargs.set_item("delta_diagonal", delta_diagonal)?;
-                kwargs.set_item("delta_singular", delta_singular)?;
-            }
-        }
-        let projection = match settings.projection {
-            Projection::Componentwise => "componentwise",
-            Projection::Radial => "radial",
-        };
-        kwargs.set_item("projection", projection)?;
-        kwargs.set_item("symmetric", settings.symmetric)?;
-        kwargs.set_item("adapt_spreads", settings.adapt_spreads)?;
-        for (key, value) in self.parameters(py)?.iter() {
-            kwargs.set_item(key, value)?;
-        }
-        Ok((args, kwargs))
-    }
-
-    /// The learned state: parameters, counters and whether adaptation is frozen.
+    /// The learned state: ``parameters``, ``counters``, ``frozen`` and the inputs ``x`` and ``reference`` of
+    /// the last successful call (``None`` before the first), whose firing strengths the controller holds.
     fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let state = self.parameters(py)?;
-        state.set_item("counters", self.counters(py)?)?;
-        state.set_item("frozen", self.frozen())?;
+        let guard = self.lock(py);
+        let state = PyDict::new(py);
+        state.set_item("parameters", Parameters(guard.core.parameters().clone()))?;
+        let counters = PyDict::new(py);
+        for (key, value) in counter_items(&guard.core.counters()) {
+            counters.set_item(key, value)?;
+        }
+        state.set_item("counters", counters)?;
+        state.set_item("frozen", guard.core.frozen())?;
+        if guard.has_last {
+            let (n, p) = (self.subsystems(), self.order());
+            state.set_item("x", guard.last_x.as_slice().to_vec())?;
+            state.set_item(
+                "reference",
+                to_array(py, &[n, p + 1], guard.last_reference_rows.clone())?.call_method0("tolist")?,
+            )?;
+        } else {
+            state.set_item("x", py.None())?;
+            state.set_item("reference", py.None())?;
+        }
         Ok(state)
     }
 
-    /// Restores what :meth:`__getstate__` saved, bit for bit.
-    fn __setstate__(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        let item = |key: &str| {
-            state
-                .get_item(key)?
-                .ok_or_else(|| error::design(format!("the pickled controller state lacks `{key}`")))
+    /// Restores what :meth:`__getstate__` saved, bit for bit, or nothing at all.
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If a key is missing or unknown, or a counter is not a non-negative int.
+    /// DimensionError, NonFiniteError
+    ///     If the parameters or inputs do not fit the design.
+    fn __setstate__(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let keys = Keys::new(state, "state.", &["parameters", "counters", "frozen", "x", "reference"])?;
+        let parameters = instance::<Parameters>(&keys.get("parameters")?, "state.parameters")?;
+        let names = COUNTERS.map(|(key, _)| key);
+        let counts = Keys::new(&keys.get("counters")?, "state.counters.", &names)?;
+        let mut values = [0_u64; 5];
+        for (value, key) in values.iter_mut().zip(names) {
+            *value = convert::integer(&counts.get(key)?, &format!("state.counters.{key}"), 0, usize::MAX)? as u64;
+        }
+        let counters = Counters {
+            steps: values[0],
+            adaptations: values[1],
+            deadzone: values[2],
+            supervisor_interventions: values[3],
+            projections: values[4],
         };
-        self.set_parameters(Some(&item("theta_c")?), Some(&item("theta_a")?), Some(&item("omega")?))?;
-        let counters = item("counters")?;
-        let count = |key: &str| -> PyResult<u64> { counters.get_item(key)?.extract() };
-        self.core.set_counters(Counters {
-            steps: count("steps")?,
-            adaptations: count("adaptations")?,
-            deadzone: count("deadzone")?,
-            supervisor_interventions: count("supervisor_interventions")?,
-            projections: count("projections")?,
-        });
-        self.core.freeze(item("frozen")?.extract()?);
+        let frozen = flag(&keys.get("frozen")?, "state.frozen")?;
+        let (x, reference) = (keys.get("x")?, keys.get("reference")?);
+        let inputs = !x.is_none();
+        let mut guard = self.lock(py);
+        let inner = &mut *guard;
+        if inputs {
+            inner.load(&x, &reference)?;
+            convert::finite("state.x", inner.x.as_slice())?;
+            convert::finite("state.reference", &inner.reference_rows)?;
+        }
+        // Everything is read and checked: only the parameters' box check remains, and it changes nothing on error.
+        from_core(inner.core.set_parameters(parameters.0))?;
+        inner.core.set_counters(counters);
+        inner.core.freeze(frozen);
+        if inputs {
+            // The firing strengths depend on x alone: evaluating at the saved inputs restores them exactly. The
+            // control it computes is not part of the state.
+            let _ = inner.evaluate();
+        }
         Ok(())
     }
 
-    fn __repr__(&self) -> String {
-        let s = self.core.design().settings();
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let py = slf.py();
+        let this = slf.get();
+        let args = PyTuple::new(py, [this.design.clone_ref(py)])?;
+        Ok((py.get_type::<Self>().into_any(), args, this.__getstate__(py)?))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let d = &self.design.get().0;
+        let s = d.settings();
         format!(
-            "Controller(n={}, p={}, m={}, symmetric={}, deadzone={:?}, frozen={})",
-            self.n(),
-            self.p(),
-            self.m(),
+            "Controller(subsystems={}, order={}, rules={}, symmetric={}, deadzone={:?}, frozen={})",
+            d.subsystems(),
+            d.order(),
+            d.rules(),
             py_bool(s.symmetric),
             s.deadzone,
-            py_bool(self.frozen())
+            py_bool(self.frozen(py))
         )
     }
 }
 
+/// The counters by name, in the order of [`Counters`].
+const COUNTERS: [(&str, fn(&Counters) -> u64); 5] = [
+    ("steps", |c| c.steps),
+    ("adaptations", |c| c.adaptations),
+    ("deadzone", |c| c.deadzone),
+    ("supervisor_interventions", |c| c.supervisor_interventions),
+    ("projections", |c| c.projections),
+];
+
+fn counter_items(c: &Counters) -> [(&'static str, u64); 5] {
+    COUNTERS.map(|(key, get)| (key, get(c)))
+}
+
 impl Controller {
-    /// Copies `x` and `reference` into the step buffers, checking their shapes.
-    fn load(&mut self, x: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (n, p) = (self.x.ncols(), self.x.nrows());
-        read_into(
-            x,
-            "x",
-            |s| s == [n * p] || s == [n, p],
-            || format!("({},) or ({n}, {p})", n * p),
-            self.x.as_mut_slice(),
-        )?;
-        read_into(
-            reference,
-            "reference",
-            |s| s == [n, p + 1],
-            || format!("({n}, {})", p + 1),
-            &mut self.reference_rows,
-        )?;
-        fill_reference(&self.reference_rows, p, &mut self.reference);
-        Ok(())
+    /// The mutable part; a thread that finds it in use waits for it without holding the GIL.
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, Inner> {
+        loop {
+            match self.inner.try_lock() {
+                Ok(guard) => return guard,
+                // Nothing in a call panics, and every call leaves the state whole on error.
+                Err(TryLockError::Poisoned(poisoned)) => return poisoned.into_inner(),
+                Err(TryLockError::WouldBlock) => py.detach(|| drop(self.inner.lock())),
+            }
+        }
+    }
+
+    /// A subsystem index argument.
+    fn subsystem(&self, i: &Bound<'_, PyAny>) -> PyResult<usize> {
+        convert::index_in(i, "i", self.subsystems())
     }
 }
 
@@ -829,46 +732,5 @@ fn fill_reference(values: &[f64], p: usize, out: &mut Reference<f64, Dyn, Dyn>) 
         let (trajectory, last) = row.split_at(p);
         column.copy_from_slice(trajectory);
         *feedforward = last.first().copied().unwrap_or(f64::NAN);
-    }
-}
-
-/// The weights `Q_i`: a float (`q I`), one `(p, p)` matrix for all, or `(n, p, p)`.
-fn q_matrices(q: &Bound<'_, PyAny>, n: usize, p: usize) -> PyResult<Vec<DMatrix<f64>>> {
-    if !q.is_instance_of::<numpy::PyUntypedArray>()
-        && let Ok(value) = q.extract::<f64>()
-    {
-        return Ok(vec![DMatrix::identity(p, p) * value; n]);
-    }
-    let (shape, values) = crate::convert::read_any(q, "q")?;
-    match *shape {
-        [] => Ok(vec![
-            DMatrix::identity(p, p)
-                * values.first().copied().unwrap_or(f64::NAN);
-            n
-        ]),
-        [a, b] if a == p && b == p => Ok(vec![row_major(p, p, &values); n]),
-        [k, a, b] if k == n && a == p && b == p => Ok(values.chunks_exact(p * p).map(|c| row_major(p, p, c)).collect()),
-        _ => Err(error::dimension(
-            "q",
-            &shape,
-            &format!("a float, ({p}, {p}) or ({n}, {p}, {p})"),
-        )),
-    }
-}
-
-/// Credits ω_ii = 1 and ω_ij = 0 off the diagonal, `(n, n, m)` in C order.
-fn unit_credits(n: usize, m: usize) -> Vec<f64> {
-    (0..n * n)
-        .flat_map(|k| {
-            let value = if k / n == k % n { 1.0 } else { 0.0 };
-            std::iter::repeat_n(value, m)
-        })
-        .collect()
-}
-
-impl Controller {
-    /// The nfcore controller.
-    pub(crate) fn core(&self) -> &CoreController {
-        &self.core
     }
 }

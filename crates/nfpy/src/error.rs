@@ -87,6 +87,11 @@ pub(crate) fn non_finite(name: &str) -> PyErr {
     NonFiniteError::new_err(format!("`{name}` must be finite (got NaN or infinity)"))
 }
 
+/// A [`NonFiniteError`] for a result that overflowed because of the argument `name`.
+pub(crate) fn non_finite_result(name: &str, why: &str) -> PyErr {
+    NonFiniteError::new_err(format!("`{name}` is too large: {why}"))
+}
+
 /// A [`DesignError`] with the given message.
 pub(crate) fn design(message: String) -> PyErr {
     DesignError::new_err(message)

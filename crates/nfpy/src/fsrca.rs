@@ -6,8 +6,9 @@ use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::{as_array, read_shape};
+use crate::convert::{self, as_array, instance, read_shape, real};
 use crate::error::{self, from_core};
+use crate::limits::MAX_GRID_WORK;
 use crate::membership::Shape;
 use crate::rule_base::GridRuleBase;
 
@@ -74,14 +75,16 @@ impl FuzzySystem {
         rule_base, centres, left_spreads, right_spreads, shape, stage_one_credits = None, stage_two_credits = None
     ))]
     fn new(
-        rule_base: GridRuleBase,
+        rule_base: &Bound<'_, PyAny>,
         centres: &Bound<'_, PyAny>,
         left_spreads: &Bound<'_, PyAny>,
         right_spreads: &Bound<'_, PyAny>,
-        shape: Shape,
+        shape: &Bound<'_, PyAny>,
         stage_one_credits: Option<&Bound<'_, PyAny>>,
         stage_two_credits: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let rule_base = instance::<GridRuleBase>(rule_base, "rule_base")?;
+        let shape = instance::<Shape>(shape, "shape")?;
         let m = rule_base.0.rules();
         let vector = |x: &Bound<'_, PyAny>, name: &str| read_shape(x, name, &[m]).map(DVector::from_vec);
         from_core(Core::new(
@@ -236,7 +239,7 @@ impl FuzzySystem {
     /// hi : float
     ///     The upper end, ``> lo``.
     /// points : int
-    ///     Grid points, ``>= 2``.
+    ///     Grid points, ``>= 2``, with ``points * rules <= 2**28``.
     ///
     /// Returns
     /// -------
@@ -252,11 +255,18 @@ impl FuzzySystem {
     ///     If ``state`` is not 1-D or too short.
     /// NonFiniteError
     ///     If an input is NaN or infinite.
-    fn centre_of_area(&self, state: &Bound<'_, PyAny>, lo: f64, hi: f64, points: usize) -> PyResult<f64> {
+    fn centre_of_area(
+        &self,
+        py: Python<'_>,
+        state: &Bound<'_, PyAny>,
+        lo: &Bound<'_, PyAny>,
+        hi: &Bound<'_, PyAny>,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
         let state = self.state(state)?;
-        let grid = from_core(OutputGrid::new(lo, hi, points))?;
+        let grid = self.grid(lo, hi, points)?;
         let mut strengths = vec![0.0; self.0.rules()];
-        from_core(self.0.centre_of_area(&state, &mut strengths, &grid))
+        from_core(py.detach(|| self.0.centre_of_area(&state, &mut strengths, &grid)))
     }
 
     /// Max-criterion defuzzification (11): the mean of the grid points where the aggregated set is largest.
@@ -270,7 +280,7 @@ impl FuzzySystem {
     /// hi : float
     ///     The upper end, ``> lo``.
     /// points : int
-    ///     Grid points, ``>= 2``.
+    ///     Grid points, ``>= 2``, with ``points * rules <= 2**28``.
     ///
     /// Returns
     /// -------
@@ -286,11 +296,18 @@ impl FuzzySystem {
     ///     If ``state`` is not 1-D or too short.
     /// NonFiniteError
     ///     If an input is NaN or infinite.
-    fn max_criterion(&self, state: &Bound<'_, PyAny>, lo: f64, hi: f64, points: usize) -> PyResult<f64> {
+    fn max_criterion(
+        &self,
+        py: Python<'_>,
+        state: &Bound<'_, PyAny>,
+        lo: &Bound<'_, PyAny>,
+        hi: &Bound<'_, PyAny>,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
         let state = self.state(state)?;
-        let grid = from_core(OutputGrid::new(lo, hi, points))?;
+        let grid = self.grid(lo, hi, points)?;
         let mut strengths = vec![0.0; self.0.rules()];
-        from_core(self.0.max_criterion(&state, &mut strengths, &grid))
+        from_core(py.detach(|| self.0.max_criterion(&state, &mut strengths, &grid)))
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -320,6 +337,18 @@ impl FuzzySystem {
 }
 
 impl FuzzySystem {
+    /// The output grid of the grid defuzzifiers, its size bounded so that the call ends in seconds.
+    fn grid(
+        &self,
+        lo: &Bound<'_, PyAny>,
+        hi: &Bound<'_, PyAny>,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<OutputGrid<f64>> {
+        let most = (MAX_GRID_WORK / self.0.rules().max(1)).max(2);
+        let points = convert::integer(points, "points", 2, most)?;
+        from_core(OutputGrid::new(real(lo, "lo")?, real(hi, "hi")?, points))
+    }
+
     /// A 1-D state as a vector.
     fn state(&self, state: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         let array = as_array(state, "state")?;

@@ -4,18 +4,19 @@ use nfcore::init::{Fit, fit_credits as core_fit};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::controller::Controller;
-use crate::convert::{read_any, to_array};
+use crate::convert::{self, choice, instance, read_any, real, to_array};
+use crate::design::Design;
 use crate::error::{self, from_core};
+use crate::limits::MAX_FIT_ENTRIES;
 
 /// Initial credits by least squares (section 6.2): ``omega_ij`` such that ``G^(x_k)`` matches the nominal
 /// ``G0(x_k)`` at the sample points, element by element.
 ///
 /// Parameters
 /// ----------
-/// controller : Controller
-///     The controller whose design (rule bases, symmetric variant, bound on ``omega``) the fit is for; it is
-///     not changed (pass the result's ``omega`` to :meth:`Controller.set_parameters`).
+/// design : Design
+///     The design (rule bases, symmetric variant, bound on ``omega``) the fit is for (pass the result's
+///     ``omega`` to :class:`Parameters`).
 /// states : array_like
 ///     The sample points, shape ``(K, n*p)`` (or ``(K, n, p)``), ordered like the controller's ``x``.
 /// g0 : array_like
@@ -37,12 +38,12 @@ use crate::error::{self, from_core};
 /// Raises
 /// ------
 /// DimensionError
-///     If the shapes do not match the controller.
+///     If the shapes do not match the design, or points × rules exceed ``2**24``.
 /// DesignError
 ///     If there is no point, ``method`` is unknown, ``lam`` is missing for ``"ridge"`` or a tolerance or
 ///     penalty is not positive.
 /// NonFiniteError
-///     If a value is NaN or infinite.
+///     If a value is NaN or infinite, or ``g0`` is so large that the fit overflows.
 /// ConvergenceError
 ///     If the SVD fails.
 ///
@@ -56,36 +57,42 @@ use crate::error::{self, from_core};
 ///
 /// Examples
 /// --------
-/// >>> import numpy as np
-/// >>> from neurofuzzy import Controller, GridRuleBase, Membership, fit_credits
+/// >>> from neurofuzzy import Design, GridRuleBase, Membership, fit_credits
 /// >>> base = GridRuleBase([0], [[Membership.gaussian(-1.0, 1.0), Membership.gaussian(1.0, 1.0)]])
-/// >>> c = Controller(base, [[10.0, 100.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
-/// ...                bound_centres=10.0, bound_spreads=1.0, bound_credits=2.0, deadzone=0.0)
-/// >>> fit = fit_credits(c, [[0.0, 0.0]], [[[1.5]]])
-/// >>> bool(fit["max_residual"] < 1e-12)
-/// True
+/// >>> d = Design(base, [[10.0, 100.0]], gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0,
+/// ...            bound_centres=10.0, bound_spreads=1.0, bound_credits=2.0, deadzone=0.0)
+/// >>> fit = fit_credits(d, [[0.0, 0.0]], [[[1.5]]])
+/// >>> # Both rules fire with exp(-1) at 0: the minimum-norm credits are 0.5 a / |a|^2 = e / 4 each.
+/// >>> fit["omega"].round(6).tolist(), bool(fit["max_residual"] < 1e-12)
+/// ([[[0.67957, 0.67957]]], True)
 #[pyfunction]
-#[pyo3(signature = (controller, states, g0, method = "minimum_norm", tolerance = 1e-10, lam = None))]
+#[pyo3(signature = (design, states, g0, method = None, tolerance = None, lam = None))]
 pub fn fit_credits<'py>(
     py: Python<'py>,
-    controller: PyRef<'py, Controller>,
+    design: &Bound<'py, PyAny>,
     states: &Bound<'py, PyAny>,
     g0: &Bound<'py, PyAny>,
-    method: &str,
-    tolerance: f64,
-    lam: Option<f64>,
+    method: Option<&Bound<'py, PyAny>>,
+    tolerance: Option<&Bound<'py, PyAny>>,
+    lam: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let design = controller.core().design();
+    let design = instance::<Design>(design, "design")?.0;
     let (n, p, m) = (design.subsystems(), design.order(), design.rules());
+    let method = match method {
+        Some(x) => choice(x, "method", &["minimum_norm", "ridge"])?,
+        None => "minimum_norm",
+    };
     let fit = match (method, lam) {
-        ("minimum_norm", _) => Fit::MinimumNorm { tolerance },
-        ("ridge", Some(lambda)) => Fit::Ridge { lambda },
-        ("ridge", None) => return Err(error::design("`lam` is required with method=\"ridge\"".into())),
-        _ => {
-            return Err(error::design(format!(
-                "`method` = {method:?} must be one of [\"minimum_norm\", \"ridge\"]"
-            )));
+        ("minimum_norm", None) => Fit::MinimumNorm {
+            tolerance: convert::real_or(tolerance, "tolerance", 1e-10)?,
+        },
+        ("minimum_norm", Some(_)) => {
+            return Err(error::design("`lam` applies only with method=\"ridge\"".into()));
         }
+        (_, Some(lambda)) => Fit::Ridge {
+            lambda: real(lambda, "lam")?,
+        },
+        (_, None) => return Err(error::design("`lam` is required with method=\"ridge\"".into())),
     };
     let (state_shape, state_values) = read_any(states, "states")?;
     let points = match *state_shape {
@@ -99,11 +106,27 @@ pub fn fit_credits<'py>(
             ));
         }
     };
+    if points.saturating_mul(m) > MAX_FIT_ENTRIES {
+        return Err(error::dimension(
+            "states",
+            &state_shape,
+            &format!("(K, {}) with K * rules <= {MAX_FIT_ENTRIES} (rules = {m})", n * p),
+        ));
+    }
     let (g_shape, g_values) = read_any(g0, "g0")?;
     if g_shape != [points, n, n] {
         return Err(error::dimension("g0", &g_shape, &format!("({points}, {n}, {n})")));
     }
-    let result = from_core(core_fit(design, &state_values, &g_values, fit))?;
+    let result = from_core(py.detach(|| core_fit(&design, &state_values, &g_values, fit)))?;
+    let finite = result.omega.iter().all(|v| v.is_finite())
+        && result.rms_residual.is_finite()
+        && result.max_residual.is_finite();
+    if !finite {
+        return Err(error::non_finite_result(
+            "g0",
+            "the least-squares fit overflowed: scale `g0` down",
+        ));
+    }
     let dict = PyDict::new(py);
     dict.set_item("omega", to_array(py, &[n, n, m], result.omega.as_slice().to_vec())?)?;
     dict.set_item("rms_residual", result.rms_residual)?;

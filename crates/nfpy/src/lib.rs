@@ -9,10 +9,12 @@
 //! - [`rule_base`] binds `GridRuleBase`;
 //! - [`fsrca`] binds the standalone `FuzzySystem`;
 //! - [`riccati`] binds `companion`, `input_vector`, `gamma_star` and `solve_riccati`;
-//! - [`controller`] binds the design and the `Controller` with its `StepResult`;
+//! - [`design`] binds the immutable `Design` and [`parameters`] the learned `Parameters`;
+//! - [`controller`] binds the `Controller` with its `StepResult`;
 //! - [`init`] binds `fit_credits`;
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
-//! - [`error`] bridges [`nfcore::Error`] to Python exceptions.
+//! - [`error`] bridges [`nfcore::Error`] to Python exceptions; [`convert`] reads arguments by name;
+//!   [`limits`] holds the ceilings on sizes checked before allocating.
 // The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
 // blocks are Python and their brackets are Python lists, not Rust code blocks and intra-doc links.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_rust_codeblocks)]
@@ -21,10 +23,13 @@ use pyo3::prelude::*;
 
 pub mod controller;
 mod convert;
+pub mod design;
 pub mod error;
 pub mod fsrca;
 pub mod init;
+mod limits;
 pub mod membership;
+pub mod parameters;
 pub mod plants;
 pub mod riccati;
 pub mod rule_base;
@@ -34,6 +39,7 @@ pub mod rule_base;
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("_DEFAULTS", defaults(m.py())?)?;
     m.add_class::<membership::Shape>()?;
     m.add_class::<membership::LrSet>()?;
     m.add_class::<membership::Membership>()?;
@@ -43,10 +49,26 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(riccati::input_vector, m)?)?;
     m.add_function(wrap_pyfunction!(riccati::gamma_star, m)?)?;
     m.add_function(wrap_pyfunction!(riccati::solve_riccati, m)?)?;
+    m.add_class::<design::Design>()?;
+    m.add_class::<parameters::Parameters>()?;
     m.add_class::<controller::Controller>()?;
     m.add_class::<controller::StepResult>()?;
     m.add_function(wrap_pyfunction!(init::fit_credits, m)?)?;
     m.add_class::<plants::InvertedPendulum>()?;
     m.add_class::<plants::TwoLinkRobot>()?;
     Ok(())
+}
+
+/// The design defaults of `nfcore::defaults`, by name, for `neurofuzzy.defaults`.
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    use nfcore::defaults as d;
+    let dict = pyo3::types::PyDict::new(py);
+    dict.set_item("Q_SCALE", d::Q_SCALE)?;
+    dict.set_item("RHO", d::RHO)?;
+    dict.set_item("BOUNDARY_LAYER", d::BOUNDARY_LAYER)?;
+    dict.set_item("DELTA", d::DELTA)?;
+    dict.set_item("SHAPE_EXPONENT", d::SHAPE_EXPONENT)?;
+    dict.set_item("INITIAL_CREDIT", d::INITIAL_CREDIT)?;
+    dict.set_item("ADAPT_SPREADS", d::ADAPT_SPREADS)?;
+    Ok(dict)
 }

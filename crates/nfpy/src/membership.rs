@@ -2,9 +2,10 @@
 
 use nfcore::membership;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::map_real;
+use crate::convert::{choice, instance, map_real, real, wrong_type};
+use crate::design::Keys;
 use crate::error::from_core;
 
 /// The shape function ``L = R`` of an LR fuzzy set, equation (14) of the paper.
@@ -49,8 +50,8 @@ impl Shape {
     /// NonFiniteError
     ///     If ``b`` is NaN or infinite.
     #[staticmethod]
-    fn type_i(b: f64) -> PyResult<Self> {
-        Self::checked(membership::Shape::TypeI { b })
+    fn type_i(b: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeI { b: real(b, "b")? })
     }
 
     /// TYPE II, ``exp(-|x|^b)``: ``b = 2`` is the Gaussian.
@@ -71,8 +72,8 @@ impl Shape {
     /// NonFiniteError
     ///     If ``b`` is NaN or infinite.
     #[staticmethod]
-    fn type_ii(b: f64) -> PyResult<Self> {
-        Self::checked(membership::Shape::TypeII { b })
+    fn type_ii(b: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeII { b: real(b, "b")? })
     }
 
     /// TYPE III, ``1 / (1 + |x|^b)``: the paper's choice, with ``b = 2`` in (23).
@@ -93,8 +94,8 @@ impl Shape {
     /// NonFiniteError
     ///     If ``b`` is NaN or infinite.
     #[staticmethod]
-    fn type_iii(b: f64) -> PyResult<Self> {
-        Self::checked(membership::Shape::TypeIII { b })
+    fn type_iii(b: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeIII { b: real(b, "b")? })
     }
 
     /// TYPE IV, the cubic ``a3 x^3 + a2 x^2 + a1 x + 1`` on ``|x| <= 1`` and 0 beyond.
@@ -116,8 +117,12 @@ impl Shape {
     /// NonFiniteError
     ///     If a coefficient is NaN or infinite.
     #[staticmethod]
-    fn type_iv(a3: f64, a2: f64, a1: f64) -> PyResult<Self> {
-        Self::checked(membership::Shape::TypeIV { a3, a2, a1 })
+    fn type_iv(a3: &Bound<'_, PyAny>, a2: &Bound<'_, PyAny>, a1: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::checked(membership::Shape::TypeIV {
+            a3: real(a3, "a3")?,
+            a2: real(a2, "a2")?,
+            a1: real(a1, "a1")?,
+        })
     }
 
     /// ``L(x)`` at the normalised distance ``|x|`` from the centre.
@@ -131,6 +136,13 @@ impl Shape {
     /// -------
     /// float or numpy.ndarray
     ///     A float for a scalar ``x``, else a float64 array of ``x``'s shape.
+    ///
+    /// Raises
+    /// ------
+    /// NonFiniteError
+    ///     If ``x`` holds NaN or infinity.
+    /// TypeError
+    ///     If ``x`` is not numeric.
     fn eval<'py>(&self, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(x, "x", |x| self.0.eval(x))
     }
@@ -147,11 +159,18 @@ impl Shape {
     /// -------
     /// float or numpy.ndarray
     ///     At ``A = 0``: 1 for TYPE I and IV, ``inf`` for TYPE II and III.
+    ///
+    /// Raises
+    /// ------
+    /// NonFiniteError
+    ///     If ``level`` holds NaN or infinity.
+    /// TypeError
+    ///     If ``level`` is not numeric.
     fn inverse<'py>(&self, level: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(level, "level", |a| self.0.inverse(a))
     }
 
-    /// The spread regressor ``A L^-1(A)`` (DESIGN.md section 3), finite as ``A -> 0``.
+    /// The spread regressor ``A L^-1(A)`` of (23), finite as ``A -> 0``.
     ///
     /// Parameters
     /// ----------
@@ -162,6 +181,13 @@ impl Shape {
     /// -------
     /// float or numpy.ndarray
     ///     For TYPE III with ``b = 2``: ``sqrt(A (1 - A))``.
+    ///
+    /// Raises
+    /// ------
+    /// NonFiniteError
+    ///     If ``level`` holds NaN or infinity.
+    /// TypeError
+    ///     If ``level`` is not numeric.
     fn spread_regressor<'py>(&self, level: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(level, "level", |a| self.0.spread_regressor(a))
     }
@@ -232,8 +258,19 @@ pub struct LrSet(pub(crate) membership::LrSet<f64>);
 #[pymethods]
 impl LrSet {
     #[new]
-    fn new(centre: f64, left: f64, right: f64, shape: Shape) -> PyResult<Self> {
-        from_core(membership::LrSet::new(centre, left, right, shape.0)).map(Self)
+    fn new(
+        centre: &Bound<'_, PyAny>,
+        left: &Bound<'_, PyAny>,
+        right: &Bound<'_, PyAny>,
+        shape: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        from_core(membership::LrSet::new(
+            real(centre, "centre")?,
+            real(left, "left")?,
+            real(right, "right")?,
+            instance::<Shape>(shape, "shape")?.0,
+        ))
+        .map(Self)
     }
 
     /// A symmetric set, ``a_L = a_R = spread``.
@@ -258,8 +295,13 @@ impl LrSet {
     /// NonFiniteError
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
-    fn symmetric(centre: f64, spread: f64, shape: Shape) -> PyResult<Self> {
-        from_core(membership::LrSet::symmetric(centre, spread, shape.0)).map(Self)
+    fn symmetric(centre: &Bound<'_, PyAny>, spread: &Bound<'_, PyAny>, shape: &Bound<'_, PyAny>) -> PyResult<Self> {
+        from_core(membership::LrSet::symmetric(
+            real(centre, "centre")?,
+            real(spread, "spread")?,
+            instance::<Shape>(shape, "shape")?.0,
+        ))
+        .map(Self)
     }
 
     /// The centre ``c``.
@@ -297,6 +339,13 @@ impl LrSet {
     /// -------
     /// float or numpy.ndarray
     ///     Degrees in ``[0, 1]``: a float for a scalar ``s``, else a float64 array of ``s``'s shape.
+    ///
+    /// Raises
+    /// ------
+    /// NonFiniteError
+    ///     If ``s`` holds NaN or infinity.
+    /// TypeError
+    ///     If ``s`` is not numeric.
     fn degree<'py>(&self, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(s, "s", |s| self.0.degree(s))
     }
@@ -359,8 +408,13 @@ impl Membership {
     /// NonFiniteError
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
-    fn lr(centre: f64, left: f64, right: f64, shape: Shape) -> PyResult<Self> {
-        from_core(membership::Membership::lr(centre, left, right, shape.0)).map(Self)
+    fn lr(
+        centre: &Bound<'_, PyAny>,
+        left: &Bound<'_, PyAny>,
+        right: &Bound<'_, PyAny>,
+        shape: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        LrSet::new(centre, left, right, shape).map(|set| Self(membership::Membership::Lr(set.0)))
     }
 
     /// The membership function of an existing LR set.
@@ -374,8 +428,8 @@ impl Membership {
     /// -------
     /// Membership
     #[staticmethod]
-    fn from_lr_set(set: LrSet) -> Self {
-        Self(membership::Membership::Lr(set.0))
+    fn from_lr_set(set: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self(membership::Membership::Lr(instance::<LrSet>(set, "set")?.0)))
     }
 
     /// A Gaussian ``exp(-((s - c) / width)^2)``: the robot's NS and PS labels with ``width = 1``.
@@ -398,8 +452,12 @@ impl Membership {
     /// NonFiniteError
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
-    fn gaussian(centre: f64, width: f64) -> PyResult<Self> {
-        from_core(membership::Membership::gaussian(centre, width)).map(Self)
+    fn gaussian(centre: &Bound<'_, PyAny>, width: &Bound<'_, PyAny>) -> PyResult<Self> {
+        from_core(membership::Membership::gaussian(
+            real(centre, "centre")?,
+            real(width, "width")?,
+        ))
+        .map(Self)
     }
 
     /// A falling sigmoid ``1 / (1 + exp(slope (s - c)))``: the robot's NB label, ``slope = 5, c = -1``.
@@ -422,8 +480,12 @@ impl Membership {
     /// NonFiniteError
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
-    fn sigmoid_falling(centre: f64, slope: f64) -> PyResult<Self> {
-        from_core(membership::Membership::sigmoid_falling(centre, slope)).map(Self)
+    fn sigmoid_falling(centre: &Bound<'_, PyAny>, slope: &Bound<'_, PyAny>) -> PyResult<Self> {
+        from_core(membership::Membership::sigmoid_falling(
+            real(centre, "centre")?,
+            real(slope, "slope")?,
+        ))
+        .map(Self)
     }
 
     /// A rising sigmoid ``1 / (1 + exp(-slope (s - c)))``: the robot's PB label, ``slope = 5, c = 1``.
@@ -446,8 +508,12 @@ impl Membership {
     /// NonFiniteError
     ///     If a parameter is NaN or infinite.
     #[staticmethod]
-    fn sigmoid_rising(centre: f64, slope: f64) -> PyResult<Self> {
-        from_core(membership::Membership::sigmoid_rising(centre, slope)).map(Self)
+    fn sigmoid_rising(centre: &Bound<'_, PyAny>, slope: &Bound<'_, PyAny>) -> PyResult<Self> {
+        from_core(membership::Membership::sigmoid_rising(
+            real(centre, "centre")?,
+            real(slope, "slope")?,
+        ))
+        .map(Self)
     }
 
     /// The degree of membership of ``s``.
@@ -461,6 +527,13 @@ impl Membership {
     /// -------
     /// float or numpy.ndarray
     ///     Degrees in ``[0, 1]``: a float for a scalar ``s``, else a float64 array of ``s``'s shape.
+    ///
+    /// Raises
+    /// ------
+    /// NonFiniteError
+    ///     If ``s`` holds NaN or infinity.
+    /// TypeError
+    ///     If ``s`` is not numeric.
     fn degree<'py>(&self, s: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         map_real(s, "s", |s| self.0.degree(s))
     }
@@ -497,18 +570,120 @@ impl Membership {
     }
 }
 
-/// A `Membership` or an `LrSet` where a label is expected.
-#[derive(FromPyObject)]
-pub(crate) enum Label {
-    Membership(Membership),
-    Lr(LrSet),
+/// A label argument: a `Membership` or an `LrSet`, with a `TypeError` naming it otherwise.
+pub(crate) fn label(x: &Bound<'_, PyAny>, name: &str) -> PyResult<membership::Membership<f64>> {
+    if let Ok(m) = x.cast::<Membership>() {
+        return Ok(m.get().0);
+    }
+    if let Ok(set) = x.cast::<LrSet>() {
+        return Ok(membership::Membership::Lr(set.get().0));
+    }
+    Err(wrong_type(name, "a Membership or an LrSet", x))
 }
 
-impl From<Label> for membership::Membership<f64> {
-    fn from(label: Label) -> Self {
-        match label {
-            Label::Membership(m) => m.0,
-            Label::Lr(set) => membership::Membership::Lr(set.0),
+/// A shape as plain data: `{"kind": "type_iii", "b": 2.0}`, or `a3`, `a2`, `a1` for TYPE IV.
+pub(crate) fn shape_to_dict(py: Python<'_>, shape: membership::Shape<f64>) -> PyResult<Bound<'_, PyDict>> {
+    let dict = PyDict::new(py);
+    match shape {
+        membership::Shape::TypeI { b } => dict.set_item("kind", "type_i").and(dict.set_item("b", b))?,
+        membership::Shape::TypeII { b } => dict.set_item("kind", "type_ii").and(dict.set_item("b", b))?,
+        membership::Shape::TypeIII { b } => dict.set_item("kind", "type_iii").and(dict.set_item("b", b))?,
+        membership::Shape::TypeIV { a3, a2, a1 } => {
+            dict.set_item("kind", "type_iv")?;
+            dict.set_item("a3", a3)?;
+            dict.set_item("a2", a2)?;
+            dict.set_item("a1", a1)?;
         }
     }
+    Ok(dict)
+}
+
+/// The shape [`shape_to_dict`] wrote, validated; `name` is its path in messages.
+pub(crate) fn shape_from_dict(x: &Bound<'_, PyAny>, name: &str) -> PyResult<membership::Shape<f64>> {
+    let table = x.cast::<PyDict>().map_err(|_| wrong_type(name, "a dict", x))?;
+    let kind_value = table
+        .get_item("kind")?
+        .ok_or_else(|| crate::error::design(format!("`{name}.kind` is missing")))?;
+    let kind = choice(
+        &kind_value,
+        &format!("{name}.kind"),
+        &["type_i", "type_ii", "type_iii", "type_iv"],
+    )?;
+    let prefix = format!("{name}.");
+    let shape = if kind == "type_iv" {
+        let keys = Keys::new(x, &prefix, &["kind", "a3", "a2", "a1"])?;
+        membership::Shape::TypeIV {
+            a3: keys.real("a3")?,
+            a2: keys.real("a2")?,
+            a1: keys.real("a1")?,
+        }
+    } else {
+        let b = Keys::new(x, &prefix, &["kind", "b"])?.real("b")?;
+        match kind {
+            "type_i" => membership::Shape::TypeI { b },
+            "type_ii" => membership::Shape::TypeII { b },
+            _ => membership::Shape::TypeIII { b },
+        }
+    };
+    from_core(shape.validate())?;
+    Ok(shape)
+}
+
+/// A label as plain data: `{"kind": "lr", "centre", "left", "right", "shape"}`, `{"kind": "gaussian", "centre",
+/// "width"}` or `{"kind": "sigmoid_falling" | "sigmoid_rising", "centre", "slope"}`.
+pub(crate) fn label_to_dict(py: Python<'_>, label: membership::Membership<f64>) -> PyResult<Bound<'_, PyDict>> {
+    let dict = PyDict::new(py);
+    match label {
+        membership::Membership::Lr(set) => {
+            dict.set_item("kind", "lr")?;
+            dict.set_item("centre", set.centre())?;
+            dict.set_item("left", set.left())?;
+            dict.set_item("right", set.right())?;
+            dict.set_item("shape", shape_to_dict(py, set.shape())?)?;
+        }
+        membership::Membership::Gaussian { centre, width } => {
+            dict.set_item("kind", "gaussian")?;
+            dict.set_item("centre", centre)?;
+            dict.set_item("width", width)?;
+        }
+        membership::Membership::SigmoidFalling { centre, slope }
+        | membership::Membership::SigmoidRising { centre, slope } => {
+            let falling = matches!(label, membership::Membership::SigmoidFalling { .. });
+            dict.set_item("kind", if falling { "sigmoid_falling" } else { "sigmoid_rising" })?;
+            dict.set_item("centre", centre)?;
+            dict.set_item("slope", slope)?;
+        }
+    }
+    Ok(dict)
+}
+
+/// The label [`label_to_dict`] wrote, validated; `name` is its path in messages.
+pub(crate) fn label_from_dict(x: &Bound<'_, PyAny>, name: &str) -> PyResult<membership::Membership<f64>> {
+    let table = x.cast::<PyDict>().map_err(|_| wrong_type(name, "a dict", x))?;
+    let kind_value = table
+        .get_item("kind")?
+        .ok_or_else(|| crate::error::design(format!("`{name}.kind` is missing")))?;
+    let kinds = ["lr", "gaussian", "sigmoid_falling", "sigmoid_rising"];
+    let kind = choice(&kind_value, &format!("{name}.kind"), &kinds)?;
+    let prefix = format!("{name}.");
+    let label = match kind {
+        "lr" => {
+            let keys = Keys::new(x, &prefix, &["kind", "centre", "left", "right", "shape"])?;
+            let shape = shape_from_dict(&keys.get("shape")?, &format!("{prefix}shape"))?;
+            membership::Membership::lr(keys.real("centre")?, keys.real("left")?, keys.real("right")?, shape)
+        }
+        "gaussian" => {
+            let keys = Keys::new(x, &prefix, &["kind", "centre", "width"])?;
+            membership::Membership::gaussian(keys.real("centre")?, keys.real("width")?)
+        }
+        "sigmoid_falling" => {
+            let keys = Keys::new(x, &prefix, &["kind", "centre", "slope"])?;
+            membership::Membership::sigmoid_falling(keys.real("centre")?, keys.real("slope")?)
+        }
+        _ => {
+            let keys = Keys::new(x, &prefix, &["kind", "centre", "slope"])?;
+            membership::Membership::sigmoid_rising(keys.real("centre")?, keys.real("slope")?)
+        }
+    };
+    from_core(label)
 }

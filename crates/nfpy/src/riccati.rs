@@ -1,19 +1,24 @@
 //! The Riccati design (35), mirroring `nfcore::riccati`: the companion matrix of the error dynamics, the smallest
 //! feasible attenuation level γ* and the stabilising solution `P`.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Cholesky, DMatrix, DVector, Schur};
 use nfcore::riccati;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 
-use crate::convert::{read_any, read_shape, to_array};
+use crate::convert::{self, read_any, read_shape, real, to_array};
 use crate::error::{self, from_core};
+use crate::limits::{self, MAX_ORDER};
 
-/// The side of a square matrix argument, from a 1-D companion argument or a 2-D `(p, p)` one.
+/// The side of a square matrix argument `(p, p)`, within [`MAX_ORDER`].
 fn order_of(shape: &[usize], name: &str) -> PyResult<usize> {
     match *shape {
-        [p, q] if p == q && p > 0 => Ok(p),
-        _ => Err(error::dimension(name, shape, "(p, p) with p >= 1")),
+        [p, q] if p == q && p > 0 => limits::order(name, shape, p),
+        _ => Err(error::dimension(
+            name,
+            shape,
+            &format!("(p, p) with 1 <= p <= {MAX_ORDER}"),
+        )),
     }
 }
 
@@ -55,7 +60,7 @@ pub(crate) fn matrix_to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResul
 /// Raises
 /// ------
 /// DimensionError
-///     If ``alpha`` is not 1-D and non-empty.
+///     If ``alpha`` is not 1-D with ``1 <= p <= 64`` entries.
 /// NonFiniteError
 ///     If ``alpha`` holds NaN or infinity.
 ///
@@ -67,8 +72,15 @@ pub(crate) fn matrix_to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResul
 #[pyfunction]
 pub fn companion<'py>(py: Python<'py>, alpha: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (shape, values) = read_any(alpha, "alpha")?;
-    if !matches!(*shape, [p] if p > 0) {
-        return Err(error::dimension("alpha", &shape, "(p,) with p >= 1"));
+    match *shape {
+        [p] if (1..=MAX_ORDER).contains(&p) => {}
+        _ => {
+            return Err(error::dimension(
+                "alpha",
+                &shape,
+                &format!("(p,) with 1 <= p <= {MAX_ORDER}"),
+            ));
+        }
     }
     let a = from_core(riccati::companion(&DVector::from_vec(values)))?;
     matrix_to_array(py, &a)
@@ -107,9 +119,9 @@ pub fn companion<'py>(py: Python<'py>, alpha: &Bound<'py, PyAny>) -> PyResult<Bo
 #[pyfunction]
 #[pyo3(name = "gamma_star")]
 #[allow(non_snake_case)]
-pub fn gamma_star(A: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, Q: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn gamma_star(py: Python<'_>, A: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, Q: &Bound<'_, PyAny>) -> PyResult<f64> {
     let (a, b, q) = design_matrices(A, b, Q)?;
-    from_core(riccati::gamma_star(&a, &b, &q))
+    from_core(py.detach(|| riccati::gamma_star(&a, &b, &q)))
 }
 
 /// The stabilising solution ``P`` of the Riccati equation (35).
@@ -163,10 +175,11 @@ pub fn solve_riccati<'py>(
     A: &Bound<'py, PyAny>,
     b: &Bound<'py, PyAny>,
     Q: &Bound<'py, PyAny>,
-    rho: f64,
+    rho: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let rho = real(rho, "rho")?;
     let (a, b, q) = design_matrices(A, b, Q)?;
-    let solution = from_core(riccati::solve(&a, &b, &q, rho))?;
+    let solution = from_core(py.detach(|| riccati::solve(&a, &b, &q, rho)))?;
     matrix_to_array(py, &solution.p)
 }
 
@@ -174,8 +187,8 @@ pub fn solve_riccati<'py>(
 ///
 /// Parameters
 /// ----------
-/// p : int
-///     The relative degree, ``>= 1``.
+/// order : int
+///     The order ``p`` (relative degree), ``1 <= p <= 64``.
 ///
 /// Returns
 /// -------
@@ -185,7 +198,9 @@ pub fn solve_riccati<'py>(
 /// Raises
 /// ------
 /// DesignError
-///     If ``p < 1``.
+///     If ``order`` is outside ``[1, 64]``.
+/// TypeError
+///     If ``order`` is not an int.
 ///
 /// Examples
 /// --------
@@ -193,11 +208,79 @@ pub fn solve_riccati<'py>(
 /// >>> input_vector(3).tolist()
 /// [0.0, 0.0, 1.0]
 #[pyfunction]
-pub fn input_vector<'py>(py: Python<'py>, p: i64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let order = usize::try_from(p)
-        .ok()
-        .filter(|&p| p > 0)
-        .ok_or_else(|| error::design(format!("`p` = {p} must be a relative degree >= 1")))?;
+pub fn input_vector<'py>(py: Python<'py>, order: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let order = convert::integer(order, "order", 1, MAX_ORDER)?;
     let b = riccati::input_vector(nalgebra::Dyn(order));
     to_array(py, &[order], b.as_slice().to_vec())
+}
+
+/// Checks that α_i (row `i` of `alpha`) makes the error dynamics (24) stable: every root of
+/// `s^p + α_p s^(p−1) + … + α_1` in the open left half-plane. Positive coefficients are not enough for `p ≥ 3`.
+pub(crate) fn check_hurwitz(i: usize, alpha: &[f64]) -> PyResult<()> {
+    let a = from_core(riccati::companion(&DVector::from_column_slice(alpha)))?;
+    let polynomial = || {
+        let p = alpha.len();
+        let mut text = format!("s^{p}");
+        for (k, c) in alpha.iter().enumerate().rev() {
+            text += &match k {
+                0 => format!(" + {c:?}"),
+                1 => format!(" + {c:?} s"),
+                _ => format!(" + {c:?} s^{k}"),
+            };
+        }
+        text
+    };
+    let roots = Schur::try_new(a, f64::EPSILON, 10_000)
+        .map(|schur| schur.complex_eigenvalues())
+        .ok_or_else(|| error::design(format!("`alpha[{i}]`: the roots of {} did not converge", polynomial())))?;
+    match roots.iter().find(|root| !(root.re < 0.0)) {
+        None => Ok(()),
+        Some(root) => Err(error::design(format!(
+            "`alpha[{i}]` = {alpha:?} is not Hurwitz: {} has the root {:.4}{:+.4}j; the error dynamics (24) need \
+             every root in Re s < 0",
+            polynomial(),
+            root.re,
+            root.im
+        ))),
+    }
+}
+
+/// Relative residual of (35) up to which a given `P_i` counts as its solution.
+const RESIDUAL_TOLERANCE: f64 = 1e-6;
+
+/// Checks a user-given `P_i` against the error dynamics `a` (the companion matrix of α_i).
+///
+/// With `weight = Some((Q_i, ρ))`, `P_i` must solve (35), `Aᵀ P + P A + ρ⁻² P b bᵀ P + Q = 0`, to a relative
+/// residual of 1e-6 (the terms' norms are the scale). Without, `P_i` must solve (35) for *some* `Q > 0` and ρ,
+/// which holds exactly when `Aᵀ P + P A` is negative definite (then ρ large enough leaves `Q > 0`).
+pub(crate) fn check_given(
+    i: usize,
+    a: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    weight: Option<(&DMatrix<f64>, f64)>,
+) -> PyResult<()> {
+    let lyapunov = a.transpose() * p + p * a;
+    match weight {
+        Some((q, rho)) => {
+            let pb = p.column(p.ncols() - 1).into_owned();
+            let coupling = &pb * pb.transpose() / (rho * rho);
+            let residual = (&lyapunov + &coupling + q).norm();
+            let scale = lyapunov.norm() + coupling.norm() + q.norm();
+            if residual <= RESIDUAL_TOLERANCE * scale {
+                Ok(())
+            } else {
+                Err(error::design(format!(
+                    "`riccati[{i}]` does not solve (35) for the given `q` and `rho`: the residual \
+                     A^T P + P A + P b b^T P / rho^2 + Q has norm {residual:.3e}, {:.3e} of its terms (at most \
+                     {RESIDUAL_TOLERANCE:e} allowed); leave out `riccati` to have P solved",
+                    residual / scale
+                )))
+            }
+        }
+        None if Cholesky::new(-lyapunov).is_some() => Ok(()),
+        None => Err(error::design(format!(
+            "`riccati[{i}]` solves (35) for no Q > 0 and rho: A^T P + P A must be negative definite, with A the \
+             companion matrix of `alpha[{i}]`; leave out `riccati` to have P solved"
+        ))),
+    }
 }

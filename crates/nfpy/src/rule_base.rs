@@ -7,9 +7,11 @@ use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::{self, as_array};
+use crate::convert::{self, as_array, items};
 use crate::error::{self, from_core};
-use crate::membership::{Label, Membership};
+use crate::limits::{self, MAX_BATCH_ENTRIES};
+use crate::membership::{Membership, label, label_from_dict, label_to_dict};
+use pyo3::types::{PyDict, PyList};
 
 type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
 
@@ -28,7 +30,10 @@ type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
 /// DimensionError
 ///     If ``inputs`` and ``labels`` differ in length.
 /// DesignError
-///     If there is no input, an input has no labels or an index is negative.
+///     If there is no input, an input has no labels, an index is negative or the grid has more than
+///     ``2**20`` rules.
+/// TypeError
+///     If an index is not an int or a label not a Membership or LrSet (the message names it).
 ///
 /// Notes
 /// -----
@@ -51,18 +56,30 @@ pub struct GridRuleBase(pub(crate) Core);
 #[pymethods]
 impl GridRuleBase {
     #[new]
-    fn new(inputs: Vec<i64>, labels: Vec<Vec<Label>>) -> PyResult<Self> {
-        let inputs = inputs
-            .into_iter()
+    fn new(inputs: &Bound<'_, PyAny>, labels: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let inputs = items(inputs, "inputs", "a list of int state indices")?
+            .iter()
             .enumerate()
-            .map(|(k, index)| convert::index("inputs", k, index))
+            .map(|(k, index)| convert::integer(index, &format!("inputs[{k}]"), 0, usize::MAX))
             .collect::<PyResult<Vec<usize>>>()?;
-        let labels: Vec<Vec<membership::Membership<f64>>> = labels
-            .into_iter()
-            .map(|set| set.into_iter().map(Into::into).collect())
-            .collect();
-        let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
-        from_core(Core::new(&inputs, &views)).map(Self)
+        let sets = items(labels, "labels", "a list of lists of Membership")?;
+        let lists = sets
+            .iter()
+            .enumerate()
+            .map(|(k, set)| items(set, &format!("labels[{k}]"), "a list of Membership"))
+            .collect::<PyResult<Vec<_>>>()?;
+        limits::rules(lists.iter().map(Vec::len))?;
+        let labels: Vec<Vec<membership::Membership<f64>>> = lists
+            .iter()
+            .enumerate()
+            .map(|(k, set)| {
+                set.iter()
+                    .enumerate()
+                    .map(|(l, x)| label(x, &format!("labels[{k}][{l}]")))
+                    .collect()
+            })
+            .collect::<PyResult<_>>()?;
+        Self::checked(&inputs, &labels)
     }
 
     /// The number of rules ``m``.
@@ -217,6 +234,13 @@ impl GridRuleBase {
                 Ok(PyArray1::from_vec(py, strengths).into_any())
             }
             [batch, n] if n >= needed => {
+                if batch.saturating_mul(m) > MAX_BATCH_ENTRIES {
+                    return Err(error::dimension(
+                        "state",
+                        &shape,
+                        &format!("(N, n) with N * rules <= {MAX_BATCH_ENTRIES}: split the batch"),
+                    ));
+                }
                 let mut out = Array2::<f64>::zeros((batch, m));
                 for (row, mut strengths) in values.chunks_exact(n).zip(out.rows_mut()) {
                     let slice = strengths.as_slice_mut().ok_or_else(wrong)?;
@@ -255,5 +279,61 @@ impl GridRuleBase {
             self.label_counts(),
             self.0.rules()
         )
+    }
+}
+
+impl GridRuleBase {
+    /// A rule base from checked inputs and labels.
+    fn checked(inputs: &[usize], labels: &[Vec<membership::Membership<f64>>]) -> PyResult<Self> {
+        let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
+        from_core(Core::new(inputs, &views)).map(Self)
+    }
+
+    /// The rule base as plain data: `{"inputs": [...], "labels": [[label, ...], ...]}`.
+    pub(crate) fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        dict.set_item("inputs", self.input_indices())?;
+        let labels = PyList::empty(py);
+        for k in 0..self.0.inputs() {
+            let set = PyList::empty(py);
+            for &l in self.0.labels(k).unwrap_or(&[]) {
+                set.append(label_to_dict(py, l)?)?;
+            }
+            labels.append(set)?;
+        }
+        dict.set_item("labels", labels)?;
+        Ok(dict)
+    }
+
+    /// The rule base [`GridRuleBase::to_dict`] wrote; `name` is its path in messages.
+    pub(crate) fn from_dict(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Self> {
+        let keys = crate::design::Keys::new(x, &format!("{name}."), &["inputs", "labels"])?;
+        let inputs = items(&keys.get("inputs")?, &format!("{name}.inputs"), "a list of int")?
+            .iter()
+            .enumerate()
+            .map(|(k, index)| convert::integer(index, &format!("{name}.inputs[{k}]"), 0, usize::MAX))
+            .collect::<PyResult<Vec<usize>>>()?;
+        let sets = items(
+            &keys.get("labels")?,
+            &format!("{name}.labels"),
+            "a list of lists of labels",
+        )?;
+        let lists = sets
+            .iter()
+            .enumerate()
+            .map(|(k, set)| items(set, &format!("{name}.labels[{k}]"), "a list of labels"))
+            .collect::<PyResult<Vec<_>>>()?;
+        limits::rules(lists.iter().map(Vec::len))?;
+        let labels = lists
+            .iter()
+            .enumerate()
+            .map(|(k, set)| {
+                set.iter()
+                    .enumerate()
+                    .map(|(l, x)| label_from_dict(x, &format!("{name}.labels[{k}][{l}]")))
+                    .collect()
+            })
+            .collect::<PyResult<Vec<Vec<_>>>>()?;
+        Self::checked(&inputs, &labels)
     }
 }

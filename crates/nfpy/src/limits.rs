@@ -1,0 +1,74 @@
+//! Ceilings on the sizes Python may ask for, checked before anything is allocated or computed, so that a size
+//! too large to allocate or to finish is a clear error rather than an aborted interpreter or a hang.
+//!
+//! The ceilings are far above what a controller needs (the paper's robot has order 2, 2 subsystems and 256
+//! rules) and low enough that every allocation they allow fits in memory and every computation ends in seconds.
+
+use crate::error;
+use pyo3::PyResult;
+
+/// The largest order `p` (relative degree): the Riccati solver works on `p × p` matrices.
+pub(crate) const MAX_ORDER: usize = 64;
+
+/// The largest number of subsystems `n`.
+pub(crate) const MAX_SUBSYSTEMS: usize = 64;
+
+/// The largest number of rules `m` of a rule base: `2^20`, 8 MiB per vector of firing strengths.
+pub(crate) const MAX_RULES: usize = 1 << 20;
+
+/// The largest number of learned parameters `(2 n + n²) m`: `2^24`, 128 MiB per copy.
+pub(crate) const MAX_PARAMETERS: usize = 1 << 24;
+
+/// The largest batch output (states × rules) of a single call.
+pub(crate) const MAX_BATCH_ENTRIES: usize = 1 << 26;
+
+/// The largest output grid of the grid defuzzifiers, counted as points × rules evaluations.
+pub(crate) const MAX_GRID_WORK: usize = 1 << 28;
+
+/// The largest least-squares problem of the credit fit, counted as sample points × rules.
+pub(crate) const MAX_FIT_ENTRIES: usize = 1 << 24;
+
+/// Checks an order `p` read from the shape of `name`.
+pub(crate) fn order(name: &str, shape: &[usize], p: usize) -> PyResult<usize> {
+    if (1..=MAX_ORDER).contains(&p) {
+        Ok(p)
+    } else {
+        Err(error::dimension(
+            name,
+            shape,
+            &format!("order p with 1 <= p <= {MAX_ORDER}"),
+        ))
+    }
+}
+
+/// Checks the rule count `labels[0] · labels[1] · …` of a grid before the grid exists.
+pub(crate) fn rules(label_counts: impl IntoIterator<Item = usize>) -> PyResult<usize> {
+    let mut rules: usize = 1;
+    for count in label_counts {
+        rules = rules.saturating_mul(count.max(1));
+        if rules > MAX_RULES {
+            return Err(error::design(format!(
+                "`labels` make more than {MAX_RULES} rules (the product of the label counts): use fewer labels or \
+                 inputs"
+            )));
+        }
+    }
+    Ok(rules)
+}
+
+/// Checks that `n` subsystems of `m` rules stay within [`MAX_SUBSYSTEMS`] and [`MAX_PARAMETERS`].
+pub(crate) fn parameters(n: usize, m: usize) -> PyResult<()> {
+    if n > MAX_SUBSYSTEMS {
+        return Err(error::design(format!(
+            "{n} subsystems are more than the {MAX_SUBSYSTEMS} supported"
+        )));
+    }
+    let count = (2 * n + n * n).saturating_mul(m);
+    if count > MAX_PARAMETERS {
+        return Err(error::design(format!(
+            "{n} subsystems of {m} rules have {count} parameters (2 n + n^2) m, more than the {MAX_PARAMETERS} \
+             supported: use fewer rules"
+        )));
+    }
+    Ok(())
+}
