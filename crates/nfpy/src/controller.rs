@@ -15,13 +15,13 @@ use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{self, flag, instance, read_into, real, to_array};
 use crate::design::{Design, Keys};
-use crate::error::from_core;
+use crate::error::{from_core, from_core_named};
 use crate::parameters::Parameters;
 
 pub(crate) type CoreController = nfcore::Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
 
-/// Rules × subsystems from which a step releases the GIL: below it, the step is shorter than handing the GIL
-/// over and back.
+/// Rules × subsystems from which a step releases the GIL. Handing it over and back costs about 50 ns a call
+/// (measured from Python: the pendulum's frozen step 771 → 824 ns); below this the step is too short to gain.
 const DETACH_MIN_WORK: usize = 32;
 
 /// What one control step did.
@@ -262,7 +262,7 @@ impl Controller {
             Some(p) => instance::<Parameters>(p, "parameters")?,
             None => Parameters::initial_for(core_design),
         };
-        let core = from_core(CoreController::new(core_design.0.clone(), parameters.0))?;
+        let core = from_core_named(CoreController::new(core_design.0.clone(), parameters.0), "parameters")?;
         let work = core_design.0.rules().saturating_mul(core_design.0.subsystems());
         Ok(Self {
             design: design.clone().unbind(),
@@ -473,7 +473,7 @@ impl Controller {
     /// The new parameters are validated whole: on error nothing changes.
     fn set_parameters(&self, py: Python<'_>, parameters: &Bound<'_, PyAny>) -> PyResult<()> {
         let parameters = instance::<Parameters>(parameters, "parameters")?;
-        from_core(self.lock(py).core.set_parameters(parameters.0))
+        from_core_named(self.lock(py).core.set_parameters(parameters.0), "parameters")
     }
 
     /// The Euclidean norms of ``theta_c_i``, ``theta_a_i`` and ``(omega_i1, ..., omega_in)`` per subsystem.
@@ -655,7 +655,7 @@ impl Controller {
             convert::finite("state.reference", &inner.reference_rows)?;
         }
         // Everything is read and checked: only the parameters' box check remains, and it changes nothing on error.
-        from_core(inner.core.set_parameters(parameters.0))?;
+        from_core_named(inner.core.set_parameters(parameters.0), "state.parameters")?;
         inner.core.set_counters(counters);
         inner.core.freeze(frozen);
         if inputs {

@@ -6,6 +6,7 @@
 use nfcore::Error;
 use pyo3::PyErr;
 use pyo3::exceptions::PyIndexError;
+use pyo3::prelude::*;
 
 pyo3::import_exception!(neurofuzzy.errors, NeuroFuzzyError);
 pyo3::import_exception!(neurofuzzy.errors, DesignError);
@@ -75,6 +76,27 @@ impl From<CoreError> for PyErr {
 /// `Ok` unchanged, an nfcore error as its Python exception.
 pub(crate) fn from_core<T>(result: nfcore::Result<T>) -> Result<T, PyErr> {
     result.map_err(|error| CoreError(error).into())
+}
+
+/// As [`from_core`], with an error message that does not name an argument prefixed by `name`.
+pub(crate) fn from_core_named<T>(result: nfcore::Result<T>, name: &str) -> Result<T, PyErr> {
+    result.map_err(|error| {
+        let err: PyErr = CoreError(error).into();
+        Python::attach(|py| {
+            let message = err.value(py).str().map(|s| s.to_string()).unwrap_or_default();
+            if message.contains('`') {
+                err
+            } else {
+                match class_of(&error) {
+                    Class::Dimension => DimensionError::new_err(format!("`{name}`: {message}")),
+                    Class::NonFinite => NonFiniteError::new_err(format!("`{name}`: {message}")),
+                    _ if matches!(error, Error::Infeasible { .. }) => err,
+                    Class::Design => DesignError::new_err(format!("`{name}`: {message}")),
+                    _ => err,
+                }
+            }
+        })
+    })
 }
 
 /// A [`DimensionError`] for an array argument: its name, the shape it had and the shape it needs.
