@@ -1,4 +1,5 @@
-"""The Controller binding: one step against numpy, the Lyapunov identity (40)-(46), bad input, pickling."""
+"""The Controller binding: one step against numpy, the Lyapunov identity of docs/design.md section 4, bad input,
+pickling."""
 
 from __future__ import annotations
 
@@ -110,7 +111,7 @@ def blocks(parameters: nf.Parameters) -> dict[str, np.ndarray]:
 
 
 def numpy_step(case: Case, params: dict[str, np.ndarray], x: np.ndarray, ref: np.ndarray, dt: float) -> dict[str, Any]:
-    """(23)-(34) in numpy: u, sigma, V and the updated parameters."""
+    """docs/design.md sections 3-4 in numpy: u, sigma, V and the updated parameters."""
     n, p = case.n, case.p
     riccati = case.controller.design.riccati
     xs = x.reshape(n, p)

@@ -170,7 +170,7 @@ impl Shape {
         map_real(level, "level", |a| self.0.inverse(a))
     }
 
-    /// The spread regressor ``A L^-1(A)`` of (23), finite as ``A -> 0``.
+    /// The spread regressor ``A L^-1(A)`` of (23) (docs/design.md section 3), finite as ``A -> 0``.
     ///
     /// Parameters
     /// ----------
