@@ -609,3 +609,34 @@ def test_threads_share_one_controller_safely(rng: np.random.Generator) -> None:
     for t in threads:
         t.join()
     assert not errors and c.counters()["steps"] == 800
+
+
+def test_step_into_writes_what_step_returns(rng: np.random.Generator) -> None:
+    a = make_case(rng, 2, 2, symmetric=True).controller
+    b = copy.deepcopy(a)
+    out = np.full(2, np.nan)
+    for _ in range(20):
+        x, ref = sample(rng, 2, 2)
+        b.step_into(out, x, ref, 1e-2)
+        assert np.array_equal(out, a.step(x, ref, 1e-2).u)
+    assert a.parameters == b.parameters and a.counters() == b.counters()
+    before = snapshot(b)
+    x, ref = sample(rng, 2, 2)
+    for bad, error, match in [
+        (np.empty(3), nf.DimensionError, "`out` has shape \\(3,\\), needs shape \\(2,\\)"),
+        (np.empty(2, dtype=np.float32), TypeError, "`out` must be a 1-D float64 numpy array"),
+        ([0.0, 0.0], TypeError, "`out` must be a 1-D float64 numpy array, got list"),
+        (np.empty(4)[::2], TypeError, "`out` must be C-contiguous"),
+    ]:
+        with pytest.raises(error, match=match):
+            b.step_into(bad, x, ref, 1e-2)
+        assert_unchanged(b, before)
+    readonly = np.zeros(2)
+    readonly.flags.writeable = False
+    with pytest.raises(TypeError, match="`out` must be a writeable float64 array"):
+        b.step_into(readonly, x, ref, 1e-2)
+    out[:] = 7.0
+    with pytest.raises(nf.NonFiniteError):
+        b.step_into(out, x * np.nan, ref, 1e-2)
+    assert np.array_equal(out, [7.0, 7.0])  # untouched on error
+    assert_unchanged(b, before)

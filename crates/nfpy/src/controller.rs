@@ -9,7 +9,7 @@ use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use nalgebra::{DMatrix, DVector, Dyn};
 use nfcore::{Counters, Reference};
-use numpy::{PyArray1, PyArrayDyn};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -357,6 +357,79 @@ impl Controller {
         })
     }
 
+    /// One control step, as :meth:`step`, writing ``u`` into ``out`` instead of returning a :class:`StepResult`:
+    /// the loop's fast path (no array or result object is created).
+    ///
+    /// Parameters
+    /// ----------
+    /// out : numpy.ndarray
+    ///     A writeable, C-contiguous float64 array of shape ``(n,)`` that receives ``u``.
+    /// x : array_like
+    ///     The state, shape ``(n*p,)`` or ``(n, p)``.
+    /// reference : array_like
+    ///     Shape ``(n, p+1)``.
+    /// dt : float
+    ///     The control period, ``> 0``.
+    ///
+    /// Raises
+    /// ------
+    /// DimensionError
+    ///     If ``out``, ``x`` or ``reference`` has the wrong shape.
+    /// TypeError
+    ///     If ``out`` is not a writeable C-contiguous float64 array, or an argument is not numeric.
+    /// NonFiniteError, DesignError, SingularError
+    ///     As :meth:`step`.
+    ///
+    /// Notes
+    /// -----
+    /// ``out`` is checked before the step; on error neither ``out`` nor the controller changes.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np
+    /// >>> from neurofuzzy import Controller, Design, GridRuleBase, Membership
+    /// >>> base = GridRuleBase([0], [[Membership.gaussian(-1.0, 1.0), Membership.gaussian(1.0, 1.0)]])
+    /// >>> c = Controller(Design(base, [[10.0, 100.0]], gain_centres=50.0, gain_spreads=1.0, gain_credits=1.0,
+    /// ...                       bound_centres=15.0, bound_spreads=6.0, bound_credits=2.0, deadzone=0.0))
+    /// >>> u = np.empty(1)
+    /// >>> c.step_into(u, [0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3)
+    /// >>> u.tolist()
+    /// [-1.0]
+    fn step_into(
+        &self,
+        py: Python<'_>,
+        out: &Bound<'_, PyAny>,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        dt: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let dt = real(dt, "dt")?;
+        let n = self.subsystems();
+        let out = out
+            .cast::<PyArray1<f64>>()
+            .map_err(|_| convert::wrong_type("out", "a 1-D float64 numpy array", out))?;
+        let mut out = out
+            .try_readwrite()
+            .map_err(|_| convert::wrong_type("out", "a writeable float64 array", out.as_any()))?;
+        let target = out
+            .as_slice_mut()
+            .map_err(|_| pyo3::exceptions::PyTypeError::new_err("`out` must be C-contiguous"))?;
+        if target.len() != n {
+            return Err(crate::error::dimension("out", &[target.len()], &format!("({n},)")));
+        }
+        let mut guard = self.lock(py);
+        let inner = &mut *guard;
+        inner.load(x, reference)?;
+        let outcome = if self.detach {
+            py.detach(|| inner.step(dt))
+        } else {
+            inner.step(dt)
+        };
+        from_core(outcome)?;
+        target.copy_from_slice(inner.core.control().as_slice());
+        Ok(())
+    }
+
     /// The control ``u`` of (32) with the current parameters, without adapting or counting.
     ///
     /// Parameters
@@ -690,8 +763,11 @@ impl Controller {
     }
 }
 
+/// Reads one counter.
+type Counter = fn(&Counters) -> u64;
+
 /// The counters by name, in the order of [`Counters`].
-const COUNTERS: [(&str, fn(&Counters) -> u64); 5] = [
+const COUNTERS: [(&str, Counter); 5] = [
     ("steps", |c| c.steps),
     ("adaptations", |c| c.adaptations),
     ("deadzone", |c| c.deadzone),

@@ -2,9 +2,10 @@
 
 use numpy::ndarray::{ArrayD, ArrayViewD, IxDyn};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
+    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyUntypedArray,
     PyUntypedArrayMethods, get_array_module,
 };
+use pyo3::buffer::PyBuffer;
 use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyList, PyString, PyTuple};
@@ -212,10 +213,14 @@ pub(crate) fn read_into(
     needed: impl Fn() -> String,
     out: &mut [f64],
 ) -> PyResult<()> {
-    if let Ok(array) = x.cast::<PyArrayDyn<f64>>()
-        && let Ok(view) = array.try_readonly()
+    if x.cast::<PyArrayDyn<f64>>().is_ok()
+        && let Ok(buffer) = PyBuffer::<f64>::get(x)
     {
-        return copy_checked(view.as_array(), name, &accept, &needed, out);
+        let shape = buffer.shape();
+        if !accept(shape) || buffer.item_count() != out.len() {
+            return Err(error::dimension(name, shape, &needed()));
+        }
+        return buffer.copy_to_slice(x.py(), out);
     }
     let array = as_array(x, name)?;
     copy_checked(array.as_array(), name, &accept, &needed, out)

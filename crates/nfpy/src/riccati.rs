@@ -233,7 +233,7 @@ pub(crate) fn check_hurwitz(i: usize, alpha: &[f64]) -> PyResult<()> {
     let roots = Schur::try_new(a, f64::EPSILON, 10_000)
         .map(|schur| schur.complex_eigenvalues())
         .ok_or_else(|| error::design(format!("`alpha[{i}]`: the roots of {} did not converge", polynomial())))?;
-    match roots.iter().find(|root| !(root.re < 0.0)) {
+    match roots.iter().find(|root| root.re >= 0.0 || root.re.is_nan()) {
         None => Ok(()),
         Some(root) => Err(error::design(format!(
             "`alpha[{i}]` = {alpha:?} is not Hurwitz: {} has the root {:.4}{:+.4}j; the error dynamics (24) need \
