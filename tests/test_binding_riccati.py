@@ -78,9 +78,25 @@ def test_riccati_arguments_are_checked() -> None:
         nf.gamma_star(np.zeros((2, 3)), [0.0, 1.0], np.eye(2))
     with pytest.raises(nf.DesignError):
         nf.solve_riccati(a, [0.0, 1.0], np.eye(2), -1.0)
-    with pytest.raises(nf.DesignError):
+    with pytest.raises(nf.DesignError, match="`A` must be Hurwitz"):
         nf.gamma_star(np.eye(2), [0.0, 1.0], np.eye(2))  # not Hurwitz
+    with pytest.raises(nf.NonFiniteError, match="`Q`"):
+        nf.solve_riccati(a, [0.0, 1.0], np.eye(2) * np.nan, 0.5)
+    with pytest.raises(TypeError, match="`rho` must be a real number \\(float or int\\), got bool"):
+        nf.solve_riccati(a, [0.0, 1.0], np.eye(2), True)
     with pytest.raises(nf.NonFiniteError):
         nf.companion([np.nan, 1.0])
-    with pytest.raises(nf.DesignError):
+    with pytest.raises(nf.DesignError, match="`order` = 0 must be an int in \\[1, 64\\]"):
         nf.input_vector(0)
+
+
+@pytest.mark.parametrize("order", [2**40, 2**62, 2**70])
+def test_sizes_are_checked_before_allocating(order: int) -> None:
+    with pytest.raises(nf.DesignError, match=f"`order` = {order} must be an int in \\[1, 64\\]"):
+        nf.input_vector(order)
+    with pytest.raises(TypeError, match="`order` must be an int, got float"):
+        nf.input_vector(2.0)
+    with pytest.raises(nf.DimensionError, match="`alpha` has shape \\(100000,\\), needs shape \\(p,\\) with 1 <= p <= 64"):
+        nf.companion(np.ones(10**5))
+    with pytest.raises(nf.DimensionError, match="`A` has shape \\(65, 65\\)"):
+        nf.gamma_star(np.eye(65), np.ones(65), np.eye(65))

@@ -121,7 +121,17 @@ PENDULUM = GridRuleBase([0, 1], [[Membership.gaussian(c, 1.0) for c in (-1.0, 0.
         (lambda: GridRuleBase([], []), DesignError, "number of inputs"),
         (lambda: GridRuleBase([0], [[]]), DesignError, "number of labels"),
         (lambda: GridRuleBase([-1], [[Membership.gaussian(0.0, 1.0)]]), DesignError, r"`inputs\[0\]` = -1"),
-        (lambda: GridRuleBase([0], [["NB"]]), TypeError, "labels"),
+        (lambda: GridRuleBase([0], [["NB"]]), TypeError, r"`labels\[0\]\[0\]` must be a Membership or an LrSet, got str"),
+        (lambda: GridRuleBase("01", [[Membership.gaussian(0.0, 1.0)]]), TypeError, "`inputs` must be a list of int"),
+        (lambda: GridRuleBase([True], [[Membership.gaussian(0.0, 1.0)]]), TypeError, r"`inputs\[0\]` must be an int, got bool"),
+        (
+            lambda: GridRuleBase(list(range(40)), [[Membership.gaussian(0.0, 1.0)] * 2] * 40),
+            DesignError,
+            "more than 1048576 rules",
+        ),
+        (lambda: PENDULUM.rule_labels(True), TypeError, "`rule` must be an int, got bool"),
+        (lambda: PENDULUM.labels(2**70), IndexError, "`k`"),
+        (lambda: PENDULUM.rule_index([0, 1.0]), TypeError, r"`labels\[1\]` must be an int, got float"),
     ],
 )
 def test_bad_input_raises_its_exception_naming_the_argument(

@@ -39,6 +39,27 @@ pub(crate) fn design_matrices(
     ))
 }
 
+/// An nfcore result of `gamma_star` or `solve`, with its errors naming the Python arguments `A`, `b`, `Q` (the
+/// core's names are lower case) and saying what `A` must be.
+fn named<T>(result: nfcore::Result<T>) -> PyResult<T> {
+    let python = |name: &str| {
+        match name {
+            "a" => "A",
+            "q" => "Q",
+            other => other,
+        }
+        .to_string()
+    };
+    match result {
+        Err(nfcore::Error::NotHurwitz(_)) => Err(error::design(
+            "`A` must be Hurwitz: every eigenvalue with a negative real part (companion(alpha) of a Hurwitz alpha)"
+                .into(),
+        )),
+        Err(nfcore::Error::NonFinite(name)) => Err(error::non_finite(&python(name))),
+        other => from_core(other),
+    }
+}
+
 /// A square matrix as a new `(p, p)` array.
 pub(crate) fn matrix_to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     to_array(py, &[m.nrows(), m.ncols()], m.transpose().as_slice().to_vec())
@@ -121,7 +142,7 @@ pub fn companion<'py>(py: Python<'py>, alpha: &Bound<'py, PyAny>) -> PyResult<Bo
 #[allow(non_snake_case)]
 pub fn gamma_star(py: Python<'_>, A: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, Q: &Bound<'_, PyAny>) -> PyResult<f64> {
     let (a, b, q) = design_matrices(A, b, Q)?;
-    from_core(py.detach(|| riccati::gamma_star(&a, &b, &q)))
+    named(py.detach(|| riccati::gamma_star(&a, &b, &q)))
 }
 
 /// The stabilising solution ``P`` of the Riccati equation (35).
@@ -179,7 +200,7 @@ pub fn solve_riccati<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let rho = real(rho, "rho")?;
     let (a, b, q) = design_matrices(A, b, Q)?;
-    let solution = from_core(py.detach(|| riccati::solve(&a, &b, &q, rho)))?;
+    let solution = named(py.detach(|| riccati::solve(&a, &b, &q, rho)))?;
     matrix_to_array(py, &solution.p)
 }
 

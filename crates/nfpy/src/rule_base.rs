@@ -127,12 +127,18 @@ impl GridRuleBase {
     /// ------
     /// IndexError
     ///     If ``k`` is out of range.
-    fn labels(&self, k: i64) -> PyResult<Vec<Membership>> {
-        let labels = usize::try_from(k)
-            .ok()
-            .and_then(|k| self.0.labels(k))
-            .ok_or_else(|| error::index("k", k, self.0.inputs()))?;
-        Ok(labels.iter().copied().map(Membership).collect())
+    /// TypeError
+    ///     If ``k`` is not an int.
+    fn labels(&self, k: &Bound<'_, PyAny>) -> PyResult<Vec<Membership>> {
+        let k = convert::index_in(k, "k", self.0.inputs())?;
+        Ok(self
+            .0
+            .labels(k)
+            .unwrap_or(&[])
+            .iter()
+            .copied()
+            .map(Membership)
+            .collect())
     }
 
     /// The label of every input in rule ``rule``.
@@ -151,12 +157,14 @@ impl GridRuleBase {
     /// ------
     /// IndexError
     ///     If ``rule`` is out of range.
-    fn rule_labels<'py>(&self, py: Python<'py>, rule: i64) -> PyResult<Bound<'py, PyTuple>> {
+    /// TypeError
+    ///     If ``rule`` is not an int.
+    fn rule_labels<'py>(&self, py: Python<'py>, rule: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+        let rule = convert::index_in(rule, "rule", self.0.rules())?;
         let mut labels = vec![0; self.0.inputs()];
-        usize::try_from(rule)
-            .ok()
-            .and_then(|rule| self.0.rule_labels(rule, &mut labels))
-            .ok_or_else(|| error::index("rule", rule, self.0.rules()))?;
+        self.0
+            .rule_labels(rule, &mut labels)
+            .ok_or_else(|| error::index("rule", rule as i64, self.0.rules()))?;
         PyTuple::new(py, labels)
     }
 
@@ -178,7 +186,8 @@ impl GridRuleBase {
     ///     If ``labels`` does not have one entry per input.
     /// IndexError
     ///     If a label is out of range.
-    fn rule_index(&self, labels: Vec<i64>) -> PyResult<usize> {
+    fn rule_index(&self, labels: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let labels = items(labels, "labels", "a list of int")?;
         if labels.len() != self.0.inputs() {
             return Err(error::dimension(
                 "labels",
@@ -186,14 +195,11 @@ impl GridRuleBase {
                 &format!("({},)", self.0.inputs()),
             ));
         }
-        let mut checked = Vec::with_capacity(labels.len());
-        for (k, &label) in labels.iter().enumerate() {
-            let count = self.0.label_count(k).unwrap_or(0);
-            match usize::try_from(label) {
-                Ok(label) if label < count => checked.push(label),
-                _ => return Err(error::index(&format!("labels[{k}]"), label, count)),
-            }
-        }
+        let checked = labels
+            .iter()
+            .enumerate()
+            .map(|(k, label)| convert::index_in(label, &format!("labels[{k}]"), self.0.label_count(k).unwrap_or(0)))
+            .collect::<PyResult<Vec<usize>>>()?;
         self.0
             .rule_index(&checked)
             .ok_or_else(|| error::index("labels", -1, self.0.rules()))
