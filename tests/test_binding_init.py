@@ -8,6 +8,20 @@ import pytest
 import neurofuzzy as nf
 
 
+KWARGS: dict[str, object] = dict(
+    gain_centres=1 / 0.005,
+    gain_spreads=1.0,
+    gain_credits=[[1 / 3000, 1 / 2000], [1 / 2000, 1 / 3000]],
+    bound_centres=100.0,
+    bound_spreads=6.0,
+    bound_credits=2.0,
+    deadzone=0.01,
+    delta=0.02,
+    symmetric=True,
+    adapt_spreads=False,
+)
+
+
 def robot_design() -> nf.Design:
     labels = [
         nf.Membership.sigmoid_falling(-1.0, 5.0),
@@ -86,6 +100,12 @@ def test_overflowing_and_oversized_fits_are_refused() -> None:
         nf.fit_credits(d, states, g0 * 1e300)
     with pytest.raises(nf.DimensionError, match="K \\* rules <= 16777216"):
         nf.fit_credits(d, np.zeros((70_000, 4)), np.zeros((70_000, 2, 2)))
+    # 4096 points over 4096 rules: within the entries, but an SVD of some 7e10 operations.
+    labels = [nf.Membership.gaussian(c, 1.0) for c in (-1.0, -0.3, 0.3, 1.0)]
+    wide = nf.Design(nf.GridRuleBase([0, 1, 2, 3, 0, 1], [labels] * 6), [[100.0, 65.0]] * 2, **KWARGS)
+    assert wide.rules == 4096
+    with pytest.raises(nf.DimensionError, match="use fewer points"):
+        nf.fit_credits(wide, np.zeros((4096, 4)), np.zeros((4096, 2, 2)))
     with pytest.raises(TypeError, match="`design` must be a Design"):
         nf.fit_credits(nf.Controller(d), states, g0)  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="`lam` must be a real number"):

@@ -7,7 +7,7 @@ use pyo3::types::PyDict;
 use crate::convert::{self, choice, instance, read_any, real, to_array};
 use crate::design::Design;
 use crate::error::{self, from_core};
-use crate::limits::MAX_FIT_ENTRIES;
+use crate::limits;
 
 /// Initial credits by least squares (section 6.2): ``omega_ij`` such that ``G^(x_k)`` matches the nominal
 /// ``G0(x_k)`` at the sample points, element by element.
@@ -38,7 +38,8 @@ use crate::limits::MAX_FIT_ENTRIES;
 /// Raises
 /// ------
 /// DimensionError
-///     If the shapes do not match the design, or points × rules exceed ``2**24``.
+///     If the shapes do not match the design, or the fit is too large to finish in seconds (points × rules above
+///     ``2**24``, or ``min(points, rules)**2 * max(points, rules)`` above ``2**33``).
 /// DesignError
 ///     If there is no point, ``method`` is unknown, ``lam`` is missing for ``"ridge"`` or a tolerance or
 ///     penalty is not positive.
@@ -106,13 +107,7 @@ pub fn fit_credits<'py>(
             ));
         }
     };
-    if points.saturating_mul(m) > MAX_FIT_ENTRIES {
-        return Err(error::dimension(
-            "states",
-            &state_shape,
-            &format!("(K, {}) with K * rules <= {MAX_FIT_ENTRIES} (rules = {m})", n * p),
-        ));
-    }
+    limits::fit("states", &state_shape, points, m)?;
     let (g_shape, g_values) = read_any(g0, "g0")?;
     if g_shape != [points, n, n] {
         return Err(error::dimension("g0", &g_shape, &format!("({points}, {n}, {n})")));

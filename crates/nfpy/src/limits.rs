@@ -28,6 +28,27 @@ pub(crate) const MAX_GRID_WORK: usize = 1 << 28;
 /// The largest least-squares problem of the credit fit, counted as sample points × rules.
 pub(crate) const MAX_FIT_ENTRIES: usize = 1 << 24;
 
+/// The largest credit fit counted as its SVD's work, `min(K, m)² · max(K, m)` for K points and m rules: `2^33`,
+/// seconds.
+pub(crate) const MAX_FIT_WORK: usize = 1 << 33;
+
+/// Checks the size of a credit fit of `points` sample points over `rules` rules (the shape is `name`'s).
+pub(crate) fn fit(name: &str, shape: &[usize], points: usize, rules: usize) -> PyResult<()> {
+    let (small, large) = (points.min(rules), points.max(rules));
+    let work = small.saturating_mul(small).saturating_mul(large);
+    if points.saturating_mul(rules) > MAX_FIT_ENTRIES || work > MAX_FIT_WORK {
+        return Err(error::dimension(
+            name,
+            shape,
+            &format!(
+                "(K, ...) with K * rules <= {MAX_FIT_ENTRIES} and min(K, rules)^2 * max(K, rules) <= {MAX_FIT_WORK} \
+                 (rules = {rules}): use fewer points"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks an order `p` read from the shape of `name`.
 pub(crate) fn order(name: &str, shape: &[usize], p: usize) -> PyResult<usize> {
     if (1..=MAX_ORDER).contains(&p) {
