@@ -323,6 +323,10 @@ def design_kwargs(**changes: Any) -> dict[str, Any]:
         (nf.DesignError, "only with supervisor", {"delta_singular": 0.1}),
         (nf.DesignError, "delta_singular", {"supervisor": "general", "delta_diagonal": 0.1, "delta_singular": 0.2}),
         (nf.DimensionError, "`q`", {"q": np.eye(3)}),
+        (nf.DesignError, "`q` must be symmetric positive definite", {"q": -1.0}),
+        (nf.DesignError, "`q` must be symmetric positive definite", {"q": [[1.0, 2.0], [0.0, 1.0]]}),
+        # A wrong gain is reported before the Riccati design is solved (and found infeasible) for it.
+        (nf.DesignError, "gain on theta_c", {"gain_centres": -1.0, "rho": 0.01}),
         (nf.DimensionError, "`riccati`", {"riccati": np.eye(2)}),
         (nf.DesignError, "positive definite", {"riccati": np.array([-np.eye(2)] * 2)}),
     ],

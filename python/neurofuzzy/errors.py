@@ -2,7 +2,7 @@
 
 Every exception subclasses :class:`NeuroFuzzyError`, which subclasses :class:`ValueError`, so code that already
 catches ``ValueError`` keeps working. The native core raises the specific class for each kind of failure, with a
-message that starts with the offending argument's name in backquotes and says the value or shape it needs. An
+message that names the offending argument (in backquotes) and says the value or shape it needs. An
 argument of the wrong type (a string or a bool where a number is wanted, a list where a :class:`~neurofuzzy.Design`
 is) raises ``TypeError`` with the same kind of message. On any error the object called is left unchanged.
 """

@@ -164,6 +164,21 @@ fn q_matrices(q: Option<&Bound<'_, PyAny>>, n: usize, p: usize) -> PyResult<Vec<
         return Ok(vec![DMatrix::identity(p, p) * defaults::Q_SCALE; n]);
     };
     let (shape, values) = read_any(q, "q")?;
+    convert::finite("q", &values)?;
+    let weights = q_shaped(&shape, &values, n, p)?;
+    for (i, weight) in weights.iter().enumerate() {
+        let symmetric = (weight - weight.transpose()).amax() <= 1e-12 * weight.amax();
+        if !symmetric || nalgebra::Cholesky::new(weight.clone()).is_none() {
+            return Err(error::design(format!(
+                "`q` must be symmetric positive definite (a float > 0, or matrices): Q_{i} is not"
+            )));
+        }
+    }
+    Ok(weights)
+}
+
+/// The weights of [`q_matrices`] by the shape of `q`.
+fn q_shaped(shape: &[usize], values: &[f64], n: usize, p: usize) -> PyResult<Vec<DMatrix<f64>>> {
     match *shape {
         [] => Ok(vec![
             DMatrix::identity(p, p)
@@ -210,44 +225,6 @@ impl Design {
                 )))
             })
             .collect::<PyResult<Vec<_>>>()?;
-
-        let riccati_matrices: Vec<DMatrix<f64>> = match spec.riccati {
-            Some(given) => {
-                let matrices: Vec<DMatrix<f64>> = read_shape(given, "riccati", &[n, p, p])?
-                    .chunks_exact(p * p)
-                    .map(|c| row_major(p, p, c))
-                    .collect();
-                let weighted = spec.q.is_some() || spec.rho.is_some();
-                let weights = q_matrices(spec.q, n, p)?;
-                let rho = real_or(spec.rho, "rho", defaults::RHO)?;
-                for (i, (a, pm)) in companions.iter().zip(&matrices).enumerate() {
-                    convert::finite("riccati", pm.as_slice())?;
-                    if !(pm.clone() - pm.transpose())
-                        .iter()
-                        .all(|v| v.abs() <= 1e-9 * pm.amax())
-                    {
-                        return Err(error::design(format!("`riccati[{i}]` must be symmetric")));
-                    }
-                    if nalgebra::Cholesky::new(pm.clone()).is_none() {
-                        return Err(error::design(format!("`riccati[{i}]` must be positive definite")));
-                    }
-                    check_given(i, a, pm, weighted.then(|| (&weights[i], rho)))?;
-                }
-                matrices
-            }
-            None => {
-                let weights = q_matrices(spec.q, n, p)?;
-                let rho = real_or(spec.rho, "rho", defaults::RHO)?;
-                let b = riccati::input_vector(Dyn(p));
-                from_core(py.detach(|| {
-                    companions
-                        .iter()
-                        .zip(&weights)
-                        .map(|(a, weight)| riccati::solve(a, &b, weight, rho).map(|s| s.p))
-                        .collect::<nfcore::Result<Vec<_>>>()
-                }))?
-            }
-        };
 
         let gains = Gains {
             centres: DVector::from_vec(convert::scalar_or_shape(spec.gain_centres, "gain_centres", &[n])?),
@@ -302,8 +279,58 @@ impl Design {
                 b: defaults::SHAPE_EXPONENT,
             },
         };
+        let rule_bases = DVector::from_iterator(n, bases.into_iter().map(|b| b.0));
+        // Everything but P first, with a placeholder P (the identity is symmetric positive definite): a wrong
+        // gain or bound is reported before the Riccati design is solved for it.
+        let placeholder = DVector::from_element(n, DMatrix::identity(p, p));
         from_core(CoreDesign::new(
-            DVector::from_iterator(n, bases.into_iter().map(|b| b.0)),
+            rule_bases.clone(),
+            shape,
+            alpha.clone(),
+            placeholder,
+            gains.clone(),
+            settings,
+        ))?;
+        let riccati_matrices: Vec<DMatrix<f64>> = match spec.riccati {
+            Some(given) => {
+                let matrices: Vec<DMatrix<f64>> = read_shape(given, "riccati", &[n, p, p])?
+                    .chunks_exact(p * p)
+                    .map(|c| row_major(p, p, c))
+                    .collect();
+                let weighted = spec.q.is_some() || spec.rho.is_some();
+                let weights = q_matrices(spec.q, n, p)?;
+                let rho = real_or(spec.rho, "rho", defaults::RHO)?;
+                for (i, (a, pm)) in companions.iter().zip(&matrices).enumerate() {
+                    convert::finite("riccati", pm.as_slice())?;
+                    if !(pm.clone() - pm.transpose())
+                        .iter()
+                        .all(|v| v.abs() <= 1e-9 * pm.amax())
+                    {
+                        return Err(error::design(format!("`riccati[{i}]` must be symmetric")));
+                    }
+                    if nalgebra::Cholesky::new(pm.clone()).is_none() {
+                        return Err(error::design(format!("`riccati[{i}]` must be positive definite")));
+                    }
+                    check_given(i, a, pm, weighted.then(|| (&weights[i], rho)))?;
+                }
+                matrices
+            }
+            None => {
+                let weights = q_matrices(spec.q, n, p)?;
+                let rho = real_or(spec.rho, "rho", defaults::RHO)?;
+                let b = riccati::input_vector(Dyn(p));
+                from_core(py.detach(|| {
+                    companions
+                        .iter()
+                        .zip(&weights)
+                        .map(|(a, weight)| riccati::solve(a, &b, weight, rho).map(|s| s.p))
+                        .collect::<nfcore::Result<Vec<_>>>()
+                }))?
+            }
+        };
+
+        from_core(CoreDesign::new(
+            rule_bases,
             shape,
             alpha,
             DVector::from_vec(riccati_matrices),
