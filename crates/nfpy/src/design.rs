@@ -185,11 +185,11 @@ fn q_shaped(shape: &[usize], values: &[f64], n: usize, p: usize) -> PyResult<Vec
                 * values.first().copied().unwrap_or(f64::NAN);
             n
         ]),
-        [a, b] if a == p && b == p => Ok(vec![row_major(p, p, &values); n]),
+        [a, b] if a == p && b == p => Ok(vec![row_major(p, p, values); n]),
         [k, a, b] if k == n && a == p && b == p => Ok(values.chunks_exact(p * p).map(|c| row_major(p, p, c)).collect()),
         _ => Err(error::dimension(
             "q",
-            &shape,
+            shape,
             &format!("a float, ({p}, {p}) or ({n}, {p}, {p})"),
         )),
     }
