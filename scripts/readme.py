@@ -127,7 +127,7 @@ def robot_btp() -> str:
     """b^T P of the robot's design (the last row of P), to two digits."""
     from neurofuzzy import paper
 
-    riccati = paper.robot_controller().riccati
+    riccati = paper.robot_controller().design.riccati
     return "({:.2f}, {:.2f})".format(*riccati[0][-1])
 
 

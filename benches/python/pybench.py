@@ -55,7 +55,7 @@ from neurofuzzy import Controller, FuzzySystem, GridRuleBase, Shape, __version__
 
 # The numpy twin sits beside this file (on sys.path when this file runs as a script or is loaded by
 # `python -m neurofuzzy bench`).
-from numpy_twin import NumpyController, numpy_pendulum, numpy_robot
+from numpy_twin import NumpyController, blocks, numpy_pendulum, numpy_robot
 
 __all__ = [
     "Settings",
@@ -404,9 +404,9 @@ def _steps(report: dict[str, Any], settings: Settings, say: Callable[[str], None
     results, checks = report["results"], report["checks"]
     for plant_name, (make, twin, plant) in setups.items():
         controller = make()
-        initial = controller.parameters()
+        initial = controller.parameters
         mirror = twin(controller)
-        n, p = controller.n, controller.p
+        n, p = controller.subsystems, controller.order
         ref = np.asarray(plant.reference(0.0), dtype=np.float64)
         states = {
             # The paper's initial state against y_d(0): a large error, so the step adapts.
@@ -423,14 +423,14 @@ def _steps(report: dict[str, Any], settings: Settings, say: Callable[[str], None
             checks[f"{plant_name}.{zone}.numpy_max_abs_u_difference"] = float(np.max(np.abs(twin_first.u - first.u)))
 
             def reset(c: Any = controller, m: Any = mirror) -> None:
-                c.set_parameters(**initial)
-                m.set_parameters(**initial)
+                c.set_parameters(initial)
+                m.set_parameters(**blocks(initial))
 
             label = "adapts" if first.adapted else "in the deadzone, no adaptation"
             say(f"  {plant_name} step, {zone} the deadzone ({label})")
             results[f"{plant_name}.step.{zone}"] = measure(
                 functools.partial(controller.step, x, ref, DT),
-                f"Controller.step, {plant_name} (m = {controller.m}, n = {n}), {zone} the deadzone ({label})",
+                f"Controller.step, {plant_name} (m = {controller.rules}, n = {n}), {zone} the deadzone ({label})",
                 settings,
                 settings.step_number,
                 reset,
@@ -443,8 +443,8 @@ def _steps(report: dict[str, Any], settings: Settings, say: Callable[[str], None
                 reset,
             )
         x = states["outside"]
-        controller.set_parameters(**initial)
-        mirror.set_parameters(**initial)
+        controller.set_parameters(initial)
+        mirror.set_parameters(**blocks(initial))
         say(f"  {plant_name} evaluate")
         results[f"{plant_name}.evaluate"] = measure(
             functools.partial(controller.evaluate, x, ref), f"Controller.evaluate, {plant_name} (inference only)", settings
