@@ -199,6 +199,7 @@ pub mod controller;
 pub mod defaults;
 pub mod defuzzifier;
 pub mod design;
+pub mod design_file;
 pub mod dims;
 pub mod error;
 mod estimate;
