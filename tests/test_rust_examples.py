@@ -1,5 +1,5 @@
-"""The Rust examples of nfcore against the Python binding: the README's controller, built with the builder's
-defaults in Rust and with the same values in Python, gives the same closed loop on the README's plant."""
+"""The Rust examples of nfcore against the Python binding: the README's controller, built with the defaults in
+Rust (the builder) and in Python (``neurofuzzy.Design``), gives the same closed loop on the README's plant."""
 
 from __future__ import annotations
 
@@ -31,10 +31,12 @@ DT, STEPS, WINDOW = 1e-3, 30_000, 5.0
 
 
 def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
-    """The README's controller and plant in Python, every default written out (the values of
-    ``neurofuzzy.defaults``), run by the loop of ``simulate``: control step, then RK4 with ``u`` held."""
+    """The README's controller and plant in Python, run by the loop of ``simulate`` (control step, then RK4 with
+    ``u`` held). Every setting the README leaves out takes Python's default (``neurofuzzy.defaults``, read from
+    nfcore); a variant overrides only the initial credits and the spreads' adaptation."""
     labels = [nf.Membership.lr(c, 0.4, 0.4, nf.Shape.type_iii(2.0)) for c in np.linspace(-0.8, 0.8, 5)]
-    controller = nf.Controller(
+    defaults = (initial_credit, adapt_spreads) == VARIANTS[0]
+    design = nf.Design(
         nf.GridRuleBase([0, 1], [labels, labels]),
         alpha=[[4.0, 4.0]],
         q=1.0,
@@ -46,12 +48,14 @@ def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
         bound_spreads=6.0,
         bound_credits=2.0,
         deadzone=0.001,
-        shape=nf.Shape.type_iii(2.0),
-        boundary_layer=0.05,
-        delta=0.1,
-        adapt_spreads=adapt_spreads,
-        omega=np.full((1, 1, 25), initial_credit),
+        adapt_spreads=None if defaults else adapt_spreads,  # None: the default
     )
+    parameters = nf.Parameters.initial(design)
+    if not defaults:
+        omega = np.zeros((1, 1, 25))
+        omega[0, 0] = initial_credit
+        parameters = nf.Parameters(parameters.theta_c, parameters.theta_a, omega)
+    controller = nf.Controller(design, parameters)
 
     def derivative(x: NDArray[np.float64], u: float) -> NDArray[np.float64]:
         return np.array([x[1], -3.0 * np.sin(x[0]) - 0.5 * x[1] + (1.5 + 0.5 * np.cos(x[0])) * u])
