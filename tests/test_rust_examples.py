@@ -52,9 +52,7 @@ def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
     )
     parameters = nf.Parameters.initial(design)
     if not defaults:
-        omega = np.zeros((1, 1, 25))
-        omega[0, 0] = initial_credit
-        parameters = nf.Parameters(parameters.theta_c, parameters.theta_a, omega)
+        parameters = parameters.replace(omega=np.full((1, 1, 25), initial_credit))
     controller = nf.Controller(design, parameters)
 
     def derivative(x: NDArray[np.float64], u: float) -> NDArray[np.float64]:
