@@ -120,9 +120,17 @@ def test_legends_never_cover_data() -> None:
         panels = [ax.get_window_extent(renderer) for ax in fig.axes]
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
         assert legends, name
+        # Tick labels and axis labels of every panel (a twin axis has its ticks outside its panel).
+        texts = [
+            text.get_window_extent(renderer)
+            for ax in fig.axes
+            for text in [*ax.get_yticklabels(), *ax.get_xticklabels(), ax.yaxis.label, ax.xaxis.label]
+            if text.get_visible() and text.get_text()
+        ]
         for legend in legends:
             box = legend.get_window_extent(renderer)
             assert not any(box.overlaps(panel) for panel in panels), name
+            assert not any(box.overlaps(text) for text in texts), name
             # ... and inside the figure, not cut off.
             assert box.x1 <= fig.bbox.x1 + 0.5 and box.y0 >= fig.bbox.y0 - 0.5, name
     # A frozen run has no deadzone curve, only its supervisor count.

@@ -41,10 +41,9 @@ def _figure(rows: int, cols: int = 1, height: float = 2.2, width: float = 8.0) -
     return fig, axes
 
 
-def _legend(ax: _Axes, handles: Optional[list[Any]] = None) -> None:
+def _legend(ax: _Axes) -> None:
     """The legend of ``ax`` to the right of the panel, outside the data area, so that it never covers a line."""
-    chosen = {} if handles is None else {"handles": handles}
-    ax.legend(**chosen, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
 
 
 def _rolling_mean(values: NDArray[Any], width: int) -> NDArray[np.float64]:
@@ -57,7 +56,7 @@ def _rolling_mean(values: NDArray[Any], width: int) -> NDArray[np.float64]:
 
 
 def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[Figure, Axes]:
-    """One run at a glance: outputs and references, errors, controls, parameter norms, deadzone activity.
+    """One run at a glance: outputs and references, errors, controls, parameter norms, deadzone and supervisor.
 
     Parameters
     ----------
@@ -66,7 +65,7 @@ def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[F
     title : str, optional
         The figure's title.
     """
-    fig, grid = _figure(5)
+    fig, grid = _figure(6, height=2.0)
     axes = grid[:, 0]
     t = result.t
     n = result.y.shape[1]
@@ -77,17 +76,14 @@ def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[F
         axes[2].plot(t, result.u[:, i], label=f"$u_{i + 1}$")
         for g, name in enumerate(_GROUPS):
             axes[3].plot(t, result.parameter_norms[:, i, g], label=name.format(i=i + 1))
-    axes[4].plot(t, _rolling_mean(result.in_deadzone, max(1, round(0.5 / result.dt))), label="in deadzone (0.5 s mean)")
-    twin = axes[4].twinx()
-    twin.plot(t, result.supervisor, color="tab:red", label="supervisor interventions")
-    twin.set_ylabel("interventions")
-    for ax, label in zip(axes, ("output", "error", "control", "norm", "fraction")):
+    axes[4].plot(t, _rolling_mean(result.in_deadzone, max(1, round(0.5 / result.dt))), label="0.5 s mean")
+    axes[4].set_ylim(-0.05, 1.05)
+    axes[5].plot(t, result.supervisor, color="tab:red", label="cumulative")
+    labels = ("output", "error", "control", "norm", "in deadzone", "supervisor\ninterventions")
+    for ax, label in zip(axes, labels):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-    for ax in axes[:4]:
         _legend(ax)
-    # The twin axis's line joins the main legend (a legend of its own would sit over the twin's tick labels).
-    _legend(axes[4], handles=[*axes[4].get_lines(), *twin.get_lines()])
     axes[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
