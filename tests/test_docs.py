@@ -10,6 +10,7 @@ import inspect
 import pkgutil
 import re
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -155,3 +156,21 @@ def test_every_pure_python_argument_is_described(
         described |= field_comments(function)
     missing = set(parameters) - described
     assert not missing, f"{name}: arguments without a description {sorted(missing)}"
+
+
+def test_the_equation_index_points_at_the_files_that_implement_them() -> None:
+    """docs/design.md's "Where each equation lives": each file exists and names the first equation of its row."""
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "docs" / "design.md").read_text()
+    index = text.split("## Where each equation lives", 1)[1]
+    rows = [line for line in index.splitlines() if line.startswith("| ") and "`crates/" in line]
+    assert len(rows) >= 10
+    for row in rows:
+        equations, _, files = (cell.strip() for cell in row.strip("|").split("|"))
+        first = re.match(r"\([\dA]+\)|§[\d.]+", equations)
+        assert first, row
+        paths = re.findall(r"`(crates/[^`]+)`", files)
+        assert paths, row
+        for path in paths:
+            assert (root / path).is_file(), path
+        assert first.group(0) in (root / paths[0]).read_text(), (first.group(0), paths[0])
