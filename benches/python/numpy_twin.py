@@ -17,7 +17,7 @@ from typing import Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from neurofuzzy import Controller, paper
+from neurofuzzy import Controller, Parameters, paper
 
 __all__ = ["NumpyStep", "NumpyController", "numpy_pendulum", "numpy_robot"]
 
@@ -181,6 +181,11 @@ class NumpyController:
         return NumpyStep(u, sigma, in_deadzone, adapted, projected, supervised, lyapunov)
 
 
+def blocks(parameters: Parameters) -> dict[str, Array]:
+    """The learned blocks of ``parameters`` by name, as the twin takes them."""
+    return {"theta_c": parameters.theta_c, "theta_a": parameters.theta_a, "omega": parameters.omega}
+
+
 def numpy_pendulum(controller: Controller) -> NumpyController:
     """The numpy twin of :func:`neurofuzzy.paper.pendulum_controller`.
 
@@ -194,7 +199,7 @@ def numpy_pendulum(controller: Controller) -> NumpyController:
     return NumpyController(
         degrees=_type_iii_degrees(centres, np.full((1, 5), spread)),
         alpha=np.array([paper.PENDULUM_ALPHA]),
-        riccati=np.asarray(controller.riccati),
+        riccati=np.asarray(controller.design.riccati),
         gain_centres=np.array([1.0 / 0.02]),
         gain_spreads=np.array([1.0 / 0.01]),
         gain_credits=np.array([[1.0]]),
@@ -207,7 +212,7 @@ def numpy_pendulum(controller: Controller) -> NumpyController:
         symmetric=False,
         adapt_spreads=True,
         frozen=controller.frozen,
-        **controller.parameters(),
+        **blocks(controller.parameters),
     )
 
 
@@ -224,7 +229,7 @@ def numpy_robot(controller: Controller, deadzone: float = paper.ROBOT_DEADZONES[
     return NumpyController(
         degrees=_robot_degrees,
         alpha=np.array([paper.ROBOT_ALPHA, paper.ROBOT_ALPHA]),
-        riccati=np.asarray(controller.riccati),
+        riccati=np.asarray(controller.design.riccati),
         gain_centres=np.array([1.0 / 0.005, 1.0 / 0.005]),
         gain_spreads=np.array([1.0, 1.0]),
         gain_credits=np.array([[1.0 / 3000.0, 1.0 / 2000.0], [1.0 / 2000.0, 1.0 / 3000.0]]),
@@ -237,5 +242,5 @@ def numpy_robot(controller: Controller, deadzone: float = paper.ROBOT_DEADZONES[
         symmetric=True,
         adapt_spreads=False,
         frozen=controller.frozen,
-        **controller.parameters(),
+        **blocks(controller.parameters),
     )
