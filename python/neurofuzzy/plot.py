@@ -56,7 +56,8 @@ def _rolling_mean(values: NDArray[Any], width: int) -> NDArray[np.float64]:
 
 
 def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[Figure, Axes]:
-    """One run at a glance: outputs and references, errors, controls, parameter norms, deadzone and supervisor.
+    """One run at a glance: outputs and references, errors, controls, parameter norms, and how often the deadzone
+    held adaptation and the supervisor acted.
 
     Parameters
     ----------
@@ -65,7 +66,7 @@ def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[F
     title : str, optional
         The figure's title.
     """
-    fig, grid = _figure(6, height=2.0)
+    fig, grid = _figure(5)
     axes = grid[:, 0]
     t = result.t
     n = result.y.shape[1]
@@ -76,10 +77,13 @@ def simulation(result: SimulationResult, title: Optional[str] = None) -> tuple[F
         axes[2].plot(t, result.u[:, i], label=f"$u_{i + 1}$")
         for g, name in enumerate(_GROUPS):
             axes[3].plot(t, result.parameter_norms[:, i, g], label=name.format(i=i + 1))
-    axes[4].plot(t, _rolling_mean(result.in_deadzone, max(1, round(0.5 / result.dt))), label="0.5 s mean")
+    # Both as fractions of steps on one scale: the supervisor's count becomes its per-step indicator.
+    width = max(1, round(0.5 / result.dt))
+    supervised = np.diff(np.asarray(result.supervisor), prepend=0) > 0
+    axes[4].plot(t, _rolling_mean(result.in_deadzone, width), label="in deadzone")
+    axes[4].plot(t, _rolling_mean(supervised, width), color="tab:red", label="supervisor acted")
     axes[4].set_ylim(-0.05, 1.05)
-    axes[5].plot(t, result.supervisor, color="tab:red", label="cumulative")
-    labels = ("output", "error", "control", "norm", "in deadzone", "supervisor\ninterventions")
+    labels = ("output", "error", "control", "norm", "fraction of steps\n(0.5 s mean)")
     for ax, label in zip(axes, labels):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
