@@ -17,9 +17,9 @@ from typing import Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from neurofuzzy import Controller, Parameters, paper
+from neurofuzzy import Controller, Parameters
 
-__all__ = ["NumpyStep", "NumpyController", "numpy_pendulum", "numpy_robot"]
+__all__ = ["NumpyStep", "NumpyController", "twin", "numpy_pendulum", "numpy_robot"]
 
 Array = NDArray[np.float64]
 
@@ -186,61 +186,60 @@ def blocks(parameters: Parameters) -> dict[str, Array]:
     return {"theta_c": parameters.theta_c, "theta_a": parameters.theta_a, "omega": parameters.omega}
 
 
-def numpy_pendulum(controller: Controller) -> NumpyController:
-    """The numpy twin of :func:`neurofuzzy.paper.pendulum_controller`.
+def twin(controller: Controller, degrees: Callable[[Array], Array]) -> NumpyController:
+    """The numpy twin of ``controller``: its design's values and its current parameters, the labels' degrees given.
+
+    Only the values are read from the design; every equation of the step is the twin's own.
 
     Parameters
     ----------
     controller : Controller
-        The pendulum's controller, whose parameters and Riccati matrix the twin copies.
+        The controller to mirror (the SPD supervisor and the component-wise projection, one shared rule base).
+    degrees : callable
+        ``degrees(x) -> (inputs, labels)``: the label degrees of every input, typed in numpy.
+    """
+    design = controller.design
+    assert design.supervisor["kind"] == "spd" and design.projection == "componentwise"
+    gains, bounds = design.gains, design.bounds
+    return NumpyController(
+        degrees=degrees,
+        alpha=np.asarray(design.alpha),
+        riccati=np.asarray(design.riccati),
+        gain_centres=np.asarray(gains["centres"]),
+        gain_spreads=np.asarray(gains["spreads"]),
+        gain_credits=np.asarray(gains["credits"]),
+        bound_centres=float(bounds["centres"]),
+        bound_spreads=float(bounds["spreads"]),
+        bound_credits=float(bounds["credits"]),
+        boundary_layer=float(bounds["boundary_layer"]),
+        deadzone=float(design.deadzone),
+        delta=float(design.supervisor["delta"]),
+        symmetric=bool(design.symmetric),
+        adapt_spreads=bool(design.adapt_spreads),
+        frozen=controller.frozen,
+        **blocks(controller.parameters),
+    )
+
+
+def numpy_pendulum(controller: Controller) -> NumpyController:
+    """The numpy twin of :func:`neurofuzzy.paper.pendulum_controller`: five TYPE III (b = 2) labels per state.
+
+    Parameters
+    ----------
+    controller : Controller
+        The pendulum's controller.
     """
     spread = math.pi / 12
     centres = np.array([[-2.0, -1.0, 0.0, 1.0, 2.0]]) * spread
-    return NumpyController(
-        degrees=_type_iii_degrees(centres, np.full((1, 5), spread)),
-        alpha=np.array([paper.PENDULUM_ALPHA]),
-        riccati=np.asarray(controller.design.riccati),
-        gain_centres=np.array([1.0 / 0.02]),
-        gain_spreads=np.array([1.0 / 0.01]),
-        gain_credits=np.array([[1.0]]),
-        bound_centres=15.0,
-        bound_spreads=6.0,
-        bound_credits=2.0,
-        boundary_layer=0.05,
-        deadzone=paper.PENDULUM_DEADZONE,
-        delta=0.1,
-        symmetric=False,
-        adapt_spreads=True,
-        frozen=controller.frozen,
-        **blocks(controller.parameters),
-    )
+    return twin(controller, _type_iii_degrees(centres, np.full((1, 5), spread)))
 
 
-def numpy_robot(controller: Controller, deadzone: float = paper.ROBOT_DEADZONES[0]) -> NumpyController:
-    """The numpy twin of :func:`neurofuzzy.paper.robot_controller`.
+def numpy_robot(controller: Controller) -> NumpyController:
+    """The numpy twin of :func:`neurofuzzy.paper.robot_controller`: NB, NS, PS, PB on each state.
 
     Parameters
     ----------
     controller : Controller
-        The robot's controller, whose parameters and Riccati matrices the twin copies.
-    deadzone : float
-        The deadzone d_0 of (36).
+        The robot's controller.
     """
-    return NumpyController(
-        degrees=_robot_degrees,
-        alpha=np.array([paper.ROBOT_ALPHA, paper.ROBOT_ALPHA]),
-        riccati=np.asarray(controller.design.riccati),
-        gain_centres=np.array([1.0 / 0.005, 1.0 / 0.005]),
-        gain_spreads=np.array([1.0, 1.0]),
-        gain_credits=np.array([[1.0 / 3000.0, 1.0 / 2000.0], [1.0 / 2000.0, 1.0 / 3000.0]]),
-        bound_centres=100.0,
-        bound_spreads=6.0,
-        bound_credits=2.0,
-        boundary_layer=0.05,
-        deadzone=deadzone,
-        delta=0.02,
-        symmetric=True,
-        adapt_spreads=False,
-        frozen=controller.frozen,
-        **blocks(controller.parameters),
-    )
+    return twin(controller, _robot_degrees)
