@@ -36,7 +36,7 @@ from neurofuzzy import GridRuleBase, Membership, Shape, __version__
 
 NAMES = ("NB", "NS", "ZE", "PS", "PB")
 
-#: The tail of ``rms_error_last_5s`` in a run's summary, s.
+#: The tail of the ``..._last_5s`` statistics in a run's summary, s.
 TAIL_S = 5.0
 
 #: The legend label of the runs with adaptation frozen.
@@ -120,8 +120,8 @@ def reproduce(
     if duration <= TAIL_S:
         tail_label = "RMS (whole run)"
         print(
-            f"note: a {duration:g} s run is not longer than the {TAIL_S:g} s tail, so rms_error_last_5s covers "
-            f"the whole run (tail_s = {duration:g} in summary.json)",
+            f"note: a {duration:g} s run is not longer than the {TAIL_S:g} s tail, so the statistics of the last "
+            f"5 s cover the whole run (tail_s = {duration:g} in summary.json)",
             flush=True,
         )
     else:
