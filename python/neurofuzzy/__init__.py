@@ -13,6 +13,10 @@ The numerical work happens in a Rust core (``nfcore``); this package exposes it 
 - Closed loops: :func:`simulate` (a :class:`SimulationResult`), the :class:`Plant` protocol and :func:`rk4_step`
   for plants written in Python, :class:`Reference` trajectories (:class:`Sinusoid`, :class:`Sinusoids`).
 - The paper's two experiments: :mod:`neurofuzzy.paper`; figures: :mod:`neurofuzzy.plot` (imports matplotlib).
+- Designing for a plant of one's own: :func:`design_for` turns a :class:`PlantSpec` into a design with a
+  :class:`DesignReport` (:mod:`neurofuzzy.design_assistant`); design files in TOML: :func:`save_design`,
+  :func:`load_design`, :func:`save_controller`, :func:`load_controller` and ``Controller.save``/``Controller.load``
+  (:mod:`neurofuzzy.design_file`).
 - Exceptions: :mod:`neurofuzzy.errors`, all subclasses of ``ValueError``.
 """
 
@@ -36,6 +40,8 @@ from neurofuzzy._core import (
     solve_riccati,
 )
 from neurofuzzy.plants import Plant, rk4_step
+from neurofuzzy.design_assistant import DesignReport, PlantSpec, design_for
+from neurofuzzy.design_file import load_controller, load_design, save_controller, save_design
 from neurofuzzy.reference import Reference, Sinusoid, Sinusoids
 from neurofuzzy.simulate import SimulationResult, simulate
 from neurofuzzy.errors import (
@@ -80,4 +86,11 @@ __all__ = [
     "Sinusoids",
     "simulate",
     "SimulationResult",
+    "PlantSpec",
+    "DesignReport",
+    "design_for",
+    "save_design",
+    "load_design",
+    "save_controller",
+    "load_controller",
 ]

@@ -6,6 +6,7 @@
     python -m neurofuzzy inference                         the same
     python -m neurofuzzy reproduce {pendulum,robot,all} --out DIR [--seed N ...] [--duration S]
     python -m neurofuzzy bench [--quick] [--out FILE.json]
+    python -m neurofuzzy design SPEC.toml [--out DESIGN.toml]   the design assistant's report (and design file)
 
 ``reproduce`` runs the experiments of :mod:`neurofuzzy.paper` (adaptive and with adaptation frozen), writes the
 figures as PNG files and the statistics of every run to ``DIR/summary.json``. ``bench`` times the controller and
@@ -151,7 +152,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     bench = commands.add_parser("bench", help="time the controller and fuzzy inference against numpy and others")
     bench.add_argument("--quick", action="store_true", help="a few short batches: checks that it runs, no numbers")
     bench.add_argument("--out", type=Path, help="write the report as JSON to this file")
+    design = commands.add_parser("design", help="design a controller for the plant described in a spec file")
+    design.add_argument("spec", type=Path, help="the plant spec (TOML, the fields of neurofuzzy.PlantSpec)")
+    design.add_argument("--out", type=Path, help="write the design with its initial parameters to this file")
     args = parser.parse_args(argv)
+    if args.command == "design":
+        from neurofuzzy.design_assistant import run_command
+
+        return run_command(args.spec, args.out)
     if args.command == "reproduce":
         if args.duration <= 0:
             parser.error(f"--duration must be positive, got {args.duration}")

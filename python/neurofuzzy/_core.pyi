@@ -1,6 +1,7 @@
 """Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead."""
 
 from collections.abc import Sequence
+from os import PathLike
 from typing import Any, ClassVar, Literal, Optional, Union, final, overload
 
 import numpy as np
@@ -246,6 +247,9 @@ class Controller:
     def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]: ...
     def __getstate__(self) -> dict[str, Any]: ...
     def __setstate__(self, state: dict[str, Any]) -> None: ...
+    def save(self, path: Union[str, PathLike[str]]) -> None: ...
+    @staticmethod
+    def load(path: Union[str, PathLike[str]]) -> Controller: ...
 
 def fit_credits(
     controller: Controller,

@@ -11,6 +11,7 @@
 //! - [`riccati`] binds `companion`, `input_vector`, `gamma_star` and `solve_riccati`;
 //! - [`controller`] binds the design and the `Controller` with its `StepResult`;
 //! - [`init`] binds `fit_credits`;
+//! - `design_file` adds `Controller.save` and `Controller.load` (the design file, read and written in Python);
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`error`] bridges [`nfcore::Error`] to Python exceptions.
 // The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
@@ -21,6 +22,7 @@ use pyo3::prelude::*;
 
 pub mod controller;
 mod convert;
+mod design_file;
 pub mod error;
 pub mod fsrca;
 pub mod init;
