@@ -631,6 +631,13 @@ def _deadzone(spec: PlantSpec, btp: Array, rho: float, ranges: Array, xi: Array,
                                  f"{_fmt(attenuation)}, xi = {_fmt(xi)}: disturbance + fuzzy approximation error) "
                                  f"united with the deadzone {{|sigma| <= d_0}} (|e_1| <= d_0 / |(b^T P)_1| = "
                                  f"{_fmt(admitted)})"))
+    if np.any(residual > accuracy):
+        report.warnings.append(
+            f"Theorem 1 guarantees only |e_1| <= {_fmt(residual)}, wider than the accuracy goal {_fmt(accuracy)}: "
+            f"the guarantee assumes the worst lumped error xi = {_fmt(xi)} throughout; a nominal model (a smaller "
+            "fuzzy approximation error) or a smaller disturbance bound narrows it. The loop usually does better "
+            "than the guarantee: measure it."
+        )
     report.quantities.update(sigma_noise=sigma_noise, deadzone=d0, residual_position=residual,
                              deadzone_position=admitted, accuracy=accuracy)
     return d0
@@ -758,7 +765,7 @@ def design_for(spec: PlantSpec) -> DesignReport:
         "gains": gains,
         "bounds": {key: bounds[key] for key in ("centres", "spreads", "credits", "boundary_layer")},
         "supervisor": supervisor,
-        "rule_base": [design_file.design_data(_probe_controller(base, alpha))["rule_base"][0]],
+        "rule_base": [design_file.rule_base_data(base)],
     }
     report.choices.append(Choice("projection", "componentwise", "keeps every parameter in its box (the radial "
                                  "projection of (36)-(37) does not keep a box)"))
@@ -767,18 +774,13 @@ def design_for(spec: PlantSpec) -> DesignReport:
     probe = design_file.build(design)
     parameters, approximation = _initial(spec, base, samples, bounds, known, probe, report)
     xi = float(spec.disturbance) + approximation
+    report.quantities["approximation"] = approximation
     design["deadzone"] = _deadzone(spec, btp, rho, ranges, xi, report)
     _cost(n, p, base, report)
     report.design = design
     report.parameters = parameters
     report.controller()  # validates the whole design and the parameters once more
     return report
-
-
-def _probe_controller(base: GridRuleBase, alpha: Array) -> Controller:
-    """A throwaway controller over ``base``: the file schema's rule base table from the native objects."""
-    return Controller(base, alpha, gain_centres=1.0, gain_spreads=1.0, gain_credits=1.0, bound_centres=1.0,
-                      bound_spreads=1.0, bound_credits=1.0, deadzone=0.0)
 
 
 # --- Spec files ------------------------------------------------------------------------------------------------

@@ -77,6 +77,7 @@ __all__ = [
     "FORMAT",
     "VERSION",
     "COUNTERS",
+    "rule_base_data",
     "design_data",
     "controller_data",
     "build",
@@ -122,7 +123,14 @@ def _label_data(label: Membership) -> Data:
     return {"kind": kind, "centre": float(args[0]), "slope": float(args[1])}
 
 
-def _rule_base_data(base: GridRuleBase) -> Data:
+def rule_base_data(base: GridRuleBase) -> Data:
+    """A :class:`GridRuleBase` as the ``[[rule_base]]`` table: ``inputs`` and the ``labels`` of each input.
+
+    Parameters
+    ----------
+    base : GridRuleBase
+        The rule base.
+    """
     return {
         "inputs": list(base.input_indices),
         "labels": [[_label_data(label) for label in base.labels(k)] for k in range(base.inputs)],
@@ -150,7 +158,7 @@ def design_data(controller: Controller) -> Data:
     args, kwargs = controller.__getnewargs_ex__()
     bases: list[GridRuleBase] = list(args[0])
     n, p = controller.n, controller.p
-    rule_bases = [_rule_base_data(base) for base in bases]
+    rule_bases = [rule_base_data(base) for base in bases]
     if all(base == rule_bases[0] for base in rule_bases):
         rule_bases = rule_bases[:1]
     if kwargs["supervisor"] == "spd":
