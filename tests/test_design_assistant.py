@@ -239,9 +239,11 @@ def test_the_assistant_does_at_least_as_well_as_the_papers_settings(name: str, r
         assert np.all(rms <= paper_rms)
 
 
-def test_the_readme_table_is_what_the_examples_measure(runs: Any) -> None:
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("## Designing for a plant of your own"):]
+@pytest.mark.parametrize(("document", "heading"), [("README.md", "## Designing for a plant of your own"),
+                                                   ("docs/design-assistant.md", "## Four plants, no hand tuning")])
+def test_the_tables_of_the_docs_are_what_the_examples_measure(document: str, heading: str, runs: Any) -> None:
+    text = (ROOT / document).read_text()
+    section = text[text.index(heading):]
     for name in design_examples.EXAMPLES:
         report, result = runs[name]
         rms, _ = design_examples.tail_errors(result)

@@ -25,9 +25,7 @@ impl Controller {
     /// format is described in :mod:`neurofuzzy.design_file`.
     #[pyo3(name = "save")]
     fn save_file(slf: &Bound<'_, Self>, path: &Bound<'_, PyAny>) -> PyResult<()> {
-        slf.py()
-            .import(MODULE)?
-            .call_method1("save_controller", (slf, path))?;
+        slf.py().import(MODULE)?.call_method1("save_controller", (slf, path))?;
         Ok(())
     }
 
