@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import neurofuzzy as nf
-from neurofuzzy import design_examples, paper
+from neurofuzzy import design_examples, design_file, paper
 from neurofuzzy.design_assistant import load_spec
 from neurofuzzy.errors import DesignError
 
@@ -67,7 +67,7 @@ def test_rho_has_margin_over_gamma_star_and_p_solves_the_riccati_equation_stabil
 def test_the_labels_are_a_partition_of_unity_over_the_ranges(rng: np.random.Generator) -> None:
     report = nf.design_for(_spec(labels=[4, 6]))
     controller = report.controller()
-    assert controller.m == 24
+    assert design_file.parameters_data(controller)["theta_c"].shape == (1, 24)
     for x in rng.uniform([-1.0, -2.0], [1.0, 2.0], size=(300, 2)):
         controller.evaluate(x, [[0.0, 0.0, 0.0]])
         assert abs(controller.strengths(0).sum() - 1.0) < 1e-12
@@ -185,7 +185,7 @@ def test_the_command_prints_the_report_and_writes_a_controller_file(tmp_path: Pa
                              str(out)], capture_output=True, text=True, check=True)
     assert "deadzone d_0" in result.stdout and f"wrote {out}" in result.stdout
     controller = nf.Controller.load(out)
-    assert controller.m == 49
+    assert design_file.parameters_data(controller)["theta_c"].shape == (1, 49)
 
 
 def test_fixed_spreads_from_zero_credits_beat_adapted_spreads_from_unit_credits() -> None:
@@ -197,12 +197,19 @@ def test_fixed_spreads_from_zero_credits_beat_adapted_spreads_from_unit_credits(
             return np.array([x[1], -3.0 * np.sin(x[0]) - 0.5 * x[1] + (1.5 + 0.5 * np.cos(x[0])) * u[0]])
 
     labels = [nf.Membership.lr(c, 0.4, 0.4, nf.Shape.type_iii(2.0)) for c in np.linspace(-0.8, 0.8, 5)]
+    riccati = nf.solve_riccati(nf.companion([4.0, 4.0]), nf.input_vector(2), np.eye(2), 0.5)
     errors = []
     for credit, spreads in ((1.0, True), (0.0, False)):
-        controller = nf.Controller(nf.GridRuleBase([0, 1], [labels, labels]), [[4.0, 4.0]], q=1.0, rho=0.5,
-                                   gain_centres=20.0, gain_spreads=5.0, gain_credits=0.5, bound_centres=15.0,
-                                   bound_spreads=6.0, bound_credits=2.0, deadzone=0.001,
-                                   omega=np.full((1, 1, 25), credit), adapt_spreads=spreads)
+        design = {
+            "subsystems": 1, "order": 2, "shape": {"kind": "type_iii", "b": 2.0}, "alpha": [[4.0, 4.0]],
+            "riccati": [riccati.tolist()], "deadzone": 0.001, "projection": "componentwise", "symmetric": False,
+            "adapt_spreads": spreads, "gains": {"centres": [20.0], "spreads": [5.0], "credits": [[0.5]]},
+            "bounds": {"centres": 15.0, "spreads": 6.0, "credits": 2.0, "boundary_layer": 0.05},
+            "supervisor": {"kind": "spd", "delta": 0.1},
+            "rule_base": [design_file.rule_base_data(nf.GridRuleBase([0, 1], [labels, labels]))],
+        }
+        initial = {"theta_c": np.zeros((1, 25)), "theta_a": np.zeros((1, 25)), "omega": np.full((1, 1, 25), credit)}
+        controller = design_file.build(design, initial)
         reference = nf.Sinusoids([[nf.Sinusoid(0.5, 0.0, 1.0)]])
         result = nf.simulate(Plant(), controller, reference, 30.0, 1e-3, x0=np.array([0.2, 0.0]), progress=False)
         errors.append(result.summary()["rms_error_last_5s"][0])

@@ -50,9 +50,9 @@ def test_a_design_round_trips_exactly_and_the_text_is_a_fixed_point() -> None:
 
 @pytest.mark.parametrize("value", [0.1 + 0.2, 1e-300, 5e-324, 1.0 / 3.0, 123456789.123456789, 2.0**-1074 * 3])
 def test_floats_round_trip_bit_for_bit(value: float) -> None:
-    base = paper.pendulum_rule_base()
-    controller = nf.Controller(base, [[10.0, 100.0]], gain_centres=value + 1.0, gain_spreads=1.0, gain_credits=1.0,
-                               bound_centres=15.0, bound_spreads=6.0, bound_credits=2.0, deadzone=value)
+    data = design_file.design_data(paper.pendulum_controller())
+    data["deadzone"], data["gains"]["centres"] = value, [value + 1.0]
+    controller = design_file.build(data)
     data = design_file.loads(design_file.dumps(design_file.design_data(controller)))
     assert data["deadzone"].hex() == value.hex()
     assert data["gains"]["centres"][0].hex() == (value + 1.0).hex()
@@ -81,8 +81,8 @@ def test_a_controller_trained_in_simulation_resumes_bit_for_bit(name: str, tmp_p
     _, first = _train(controller, plant, x, 1.5, 500)
     _, second = _train(resumed, plant, x, 1.5, 500)
     np.testing.assert_array_equal(np.array(first), np.array(second))
-    for key, value in controller.parameters().items():
-        np.testing.assert_array_equal(resumed.parameters()[key], value)
+    for key, value in design_file.parameters_data(controller).items():
+        np.testing.assert_array_equal(design_file.parameters_data(resumed)[key], value)
     assert resumed.counters() == controller.counters()
 
 
@@ -101,7 +101,7 @@ def test_a_design_file_has_no_learned_parameters_and_loads_at_the_initial_ones(t
     text = (tmp_path / "d.toml").read_text()
     assert "[parameters]" not in text and "[state]" not in text
     loaded = nf.load_design(tmp_path / "d.toml")
-    np.testing.assert_array_equal(loaded.parameters()["theta_c"], np.zeros((2, 256)))
+    np.testing.assert_array_equal(design_file.parameters_data(loaded)["theta_c"], np.zeros((2, 256)))
     with pytest.raises(DesignError, match="`parameters`: missing"):
         nf.load_controller(tmp_path / "d.toml")
 
@@ -121,10 +121,10 @@ def design_file_spec() -> nf.PlantSpec:
 
 
 def test_the_sample_pendulum_design_reproduces_the_paper_controller() -> None:
-    loaded = nf.load_design(DATA / "pendulum_design.toml")
     reference = paper.pendulum_controller(seed=0)
+    loaded = design_file.build(design_file.loads((DATA / "pendulum_design.toml").read_text()),
+                               design_file.parameters_data(reference))
     state, ref = np.array([0.1, -0.2]), np.array([[0.05, 0.1, 0.0]])
-    loaded.set_parameters(**reference.parameters())
     np.testing.assert_array_equal(loaded.evaluate(state, ref), reference.evaluate(state, ref))
 
 

@@ -669,7 +669,7 @@ def _initial(spec: PlantSpec, base: GridRuleBase, samples: Array, bounds: Mappin
                                      "fuzzy approximation error is estimated as sup |f| / (labels per input)"))
     nominal = known["nominal"]
     if nominal is not None:
-        fit = fit_credits(probe, samples, nominal, method="minimum_norm")
+        fit = fit_credits(getattr(probe, "design", probe), samples, nominal, method="minimum_norm")
         omega = np.asarray(fit["omega"], dtype=np.float64)
         report.choices.append(Choice("omega(0)", f"least squares against the nominal G0 at {len(samples)} points",
                                      f"section 6.2; rms residual {fit['rms_residual']:.3g}, max "

@@ -69,7 +69,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any, Callable, Optional, Union, cast
 
 import numpy as np
+from numpy.typing import NDArray
 
+from neurofuzzy import _core
 from neurofuzzy._core import Controller, GridRuleBase, LrSet, Membership, Shape
 from neurofuzzy.errors import DesignError
 
@@ -79,6 +81,7 @@ __all__ = [
     "COUNTERS",
     "rule_base_data",
     "design_data",
+    "parameters_data",
     "controller_data",
     "build",
     "dumps",
@@ -155,9 +158,12 @@ def design_data(controller: Controller) -> Data:
     dict
         Lists, floats, ints, bools and strings only.
     """
+    native = getattr(controller, "design", None)
+    if native is not None:
+        return cast(Data, native.to_dict())
     args, kwargs = controller.__getnewargs_ex__()
     bases: list[GridRuleBase] = list(args[0])
-    n, p = controller.n, controller.p
+    n, p = len(bases), int(np.shape(args[1])[1])
     rule_bases = [rule_base_data(base) for base in bases]
     if all(base == rule_bases[0] for base in rule_bases):
         rule_bases = rule_bases[:1]
@@ -210,7 +216,7 @@ def controller_data(controller: Controller) -> Data:
         (``frozen``, ``counters``).
     """
     data = design_data(controller)
-    data["parameters"] = {key: _list(value) for key, value in controller.parameters().items()}
+    data["parameters"] = {key: _list(value) for key, value in parameters_data(controller).items()}
     data["state"] = {"frozen": controller.frozen, "counters": dict(controller.counters())}
     return data
 
@@ -268,6 +274,20 @@ def _constructor_kwargs(data: Data) -> dict[str, Any]:
     return kwargs
 
 
+def parameters_data(controller: Controller) -> dict[str, NDArray[np.float64]]:
+    """The learned parameters of ``controller``: ``theta_c``, ``theta_a`` and ``omega`` as arrays.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller.
+    """
+    learned: Any = controller.parameters
+    if callable(learned):
+        return {key: np.asarray(value, dtype=np.float64) for key, value in learned().items()}
+    return {key: np.asarray(getattr(learned, key), dtype=np.float64) for key in ("theta_c", "theta_a", "omega")}
+
+
 def build(data: Mapping[str, Any], parameters: Optional[Mapping[str, Any]] = None) -> Controller:
     """The controller of the design ``data``, built (and so validated) by the native constructor.
 
@@ -283,7 +303,15 @@ def build(data: Mapping[str, Any], parameters: Optional[Mapping[str, Any]] = Non
     -------
     Controller
     """
-    design = dict(data)
+    design = {key: value for key, value in data.items() if key not in ("format", "version", "parameters", "state")}
+    native_design = getattr(_core, "Design", None)
+    if native_design is not None:
+        native = native_design.from_dict(design)
+        constructor = cast(Any, Controller)
+        if parameters is None:
+            return cast(Controller, constructor(native))
+        arrays = [np.array(parameters[key], dtype=np.float64) for key in ("theta_c", "theta_a", "omega")]
+        return cast(Controller, constructor(native, getattr(_core, "Parameters")(*arrays)))
     kwargs = _constructor_kwargs(design)
     if parameters is not None:
         for key in ("theta_c", "theta_a", "omega"):
@@ -582,6 +610,16 @@ def _noted(path: PathLike, action: Callable[[], Any]) -> Any:
         raise
 
 
+def _restore(controller: Controller, counters: Mapping[str, int], frozen: bool) -> None:
+    """Sets the running totals and the frozen flag of a controller just built at its saved parameters."""
+    learned: Any = controller.parameters
+    if callable(learned):
+        controller.__setstate__({**learned(), "counters": dict(counters), "frozen": frozen})
+    else:
+        controller.__setstate__({"parameters": learned, "counters": dict(counters), "frozen": frozen, "x": None,
+                                 "reference": None})
+
+
 def save_design(controller: Controller, path: PathLike) -> None:
     """Writes the design of ``controller`` (without its learned parameters) to ``path``.
 
@@ -651,7 +689,7 @@ def load_controller(path: PathLike) -> Controller:
         data = loads(_read(path), controller=True)
         controller = build(data, data["parameters"])
         state = data["state"]
-        controller.__setstate__({**controller.parameters(), "counters": state["counters"], "frozen": state["frozen"]})
+        _restore(controller, state["counters"], state["frozen"])
         return controller
 
     return cast(Controller, _noted(path, load))
