@@ -45,7 +45,7 @@ def test_a_design_round_trips_exactly_and_the_text_is_a_fixed_point() -> None:
     text = design_file.dumps(design_file.design_data(controller))
     again = design_file.build(design_file.loads(text))
     assert design_file.dumps(design_file.design_data(again)) == text
-    np.testing.assert_array_equal(again.riccati, controller.riccati)
+    assert design_file.design_data(again)["riccati"] == design_file.design_data(controller)["riccati"]
 
 
 @pytest.mark.parametrize("value", [0.1 + 0.2, 1e-300, 5e-324, 1.0 / 3.0, 123456789.123456789, 2.0**-1074 * 3])
