@@ -141,6 +141,26 @@ def test_with_a_nominal_model_the_initial_controller_is_the_computed_input(rng: 
         assert u == pytest.approx(0.7 - plant.drift(x)[0], abs=1.2 * fit_error)
 
 
+def test_a_trial_plant_decides_which_blocks_adapt_by_measurement() -> None:
+    plant = design_examples.Duffing()
+    reference = nf.Sinusoids([[nf.Sinusoid(1.0, 0.0, 1.0)]])
+    spec = _spec(drift_bound=10.6, ranges=[[[-2.0, 2.0], [-2.0, 2.0]]], gain_eigenvalues=(0.5, 2.0), trial_plant=plant,
+                 trial_reference=reference, trial_time=4.0, trial_x0=np.zeros(2))
+    report = nf.design_for(spec)
+    trial = report.quantities["trial"]
+    assert len(trial) == 4 and all(np.isfinite(list(trial.values())))
+    spreads, credits = min(trial, key=trial.get)
+    assert report.design["adapt_spreads"] == spreads
+    chosen = next(c for c in report.choices if c.name == "adapted blocks")
+    assert f"omega(0) {credits}" in chosen.value and "measured on the trial plant" in chosen.reason
+    # The chosen run is reproduced by the design the report returns.
+    run = nf.simulate(plant, report.controller(), reference, 4.0, 1e-3, x0=np.zeros(2), progress=False)
+    tail = run.e[run.t >= 2.0]
+    assert float(np.sqrt(np.mean(tail**2))) == pytest.approx(trial[(spreads, credits)], rel=1e-12)
+    with pytest.raises(DesignError, match="trial_reference"):
+        nf.design_for(dataclasses.replace(spec, trial_reference=None))
+
+
 def test_the_gain_must_be_known_in_some_form() -> None:
     with pytest.raises(DesignError, match="gain_eigenvalues"):
         nf.design_for(_spec(gain_eigenvalues=None))
@@ -152,6 +172,12 @@ def test_the_gain_must_be_known_in_some_form() -> None:
         nf.design_for(_spec(ranges=[[[1.0, -1.0], [-2.0, 2.0]]]))
     with pytest.raises(DesignError, match="feed -u"):
         nf.design_for(_spec(gain_eigenvalues=None, nominal_gain=[[-1.0]]))
+    with pytest.raises(DesignError, match="at most 20000"):
+        nf.design_for(_spec(labels=[1000, 1000]))
+    for bad in ({"dt": float("nan")}, {"dt": float("inf")}, {"accuracy": float("nan")}, {"noise": -1.0 * np.inf},
+                {"gain_eigenvalues": (float("nan"), 1.0)}, {"adaptation_time": 0.0}, {"disturbance": -1.0}):
+        with pytest.raises(DesignError):
+            nf.design_for(_spec(**bad))
 
 
 def test_the_cost_counts_rules_parameters_and_bytes() -> None:

@@ -192,3 +192,33 @@ def test_non_finite_values_are_refused_on_both_sides() -> None:
     text = _edit(_pendulum_text(), "deadzone = 0.005", "deadzone = nan")
     with pytest.raises(DesignError, match="`deadzone`: must be finite"):
         design_file.loads(text)
+
+
+def test_every_kind_of_label_shape_and_supervisor_and_one_rule_base_per_subsystem_round_trips() -> None:
+    def lr(centre: float, shape: dict[str, Any]) -> dict[str, Any]:
+        return {"kind": "lr", "centre": centre, "left": 0.5, "right": 0.75, "shape": shape}
+
+    first = {"inputs": [0, 1], "labels": [
+        [lr(-0.5, {"kind": "type_i", "b": 1.0}), lr(0.5, {"kind": "type_ii", "b": 2.0}),
+         {"kind": "gaussian", "centre": 0.0, "width": 0.3}],
+        [{"kind": "sigmoid_falling", "centre": -0.2, "slope": 4.0}, {"kind": "sigmoid_rising", "centre": 0.2,
+                                                                      "slope": 4.0}],
+    ]}
+    second = {"inputs": [2, 3], "labels": [
+        [lr(-1.0, {"kind": "type_iii", "b": 2.0}), lr(1.0, {"kind": "type_iv", "a3": 2.0, "a2": -3.0, "a1": 0.0})],
+        [lr(-1.0, {"kind": "type_iii", "b": 3.0}), lr(0.0, {"kind": "type_iii", "b": 3.0}),
+         lr(1.0, {"kind": "type_iii", "b": 3.0})],
+    ]}
+    p = nf.solve_riccati(nf.companion([4.0, 4.0]), nf.input_vector(2), np.eye(2), 0.9).tolist()
+    data = {
+        "subsystems": 2, "order": 2, "shape": {"kind": "type_ii", "b": 1.5}, "alpha": [[4.0, 4.0], [4.0, 4.0]],
+        "riccati": [p, p], "deadzone": 0.02, "projection": "radial", "symmetric": False, "adapt_spreads": True,
+        "gains": {"centres": [1.0, 2.0], "spreads": [3.0, 4.0], "credits": [[0.5, 0.25], [0.125, 0.0625]]},
+        "bounds": {"centres": 10.0, "spreads": 3.0, "credits": 1.5, "boundary_layer": 0.1},
+        "supervisor": {"kind": "general", "delta_diagonal": 0.2, "delta_singular": 0.1},
+        "rule_base": [first, second],
+    }
+    text = design_file.dumps(data)
+    rebuilt = design_file.design_data(design_file.build(design_file.loads(text)))
+    assert rebuilt == data
+    assert design_file.dumps(rebuilt) == text

@@ -74,6 +74,8 @@ SHAPE_EXPONENT = 2.0
 #: The outer labels' outer spread, in widths of the operating range: shoulders that keep the sum of the
 #: firing strengths within 1e-3 of one up to a range's width outside it.
 SHOULDER = 1000.0
+#: The largest rule count the assistant designs for (the fits hold SAMPLES x rules values).
+MAX_RULES = 20000
 #: Sample points of the operating box for the fits and the estimates.
 SAMPLES = 2000
 
@@ -129,6 +131,15 @@ class PlantSpec:
         The largest rule count the default labels may reach.
     deadzone : float, optional
         A given ``d_0`` instead of the assistant's (checked: it is warned about when adaptation cannot start).
+    trial_plant : Plant, optional
+        A simulation model (typically the nominal model as a plant) on which the assistant measures which blocks
+        adapt and from which initial credits, instead of taking the defaults.
+    trial_reference : callable, optional
+        ``t -> (n, p+1)``: the reference of the trial runs (required with ``trial_plant``).
+    trial_time : float
+        The length of each trial run, s; the tail RMS error of its last half decides.
+    trial_x0 : array_like, optional
+        The trial runs' initial state (default the reference's at 0).
     """
 
     subsystems: int
@@ -153,6 +164,10 @@ class PlantSpec:
     labels: Any = None
     max_rules: int = 256
     deadzone: Optional[float] = None
+    trial_plant: Any = None
+    trial_reference: Optional[Callable[[float], Any]] = None
+    trial_time: float = 10.0
+    trial_x0: Any = None
 
 
 @dataclass(frozen=True)
@@ -426,6 +441,8 @@ def _rule_base(spec: PlantSpec, ranges: Array, report: DesignReport) -> GridRule
     if not inputs or min(inputs) < 0 or max(inputs) >= n * p or len(set(inputs)) != len(inputs):
         raise DesignError(f"`inputs` must be distinct state indices in [0, {n * p}), got {inputs}")
     counts = _label_counts(spec, inputs)
+    if math.prod(counts) > MAX_RULES:
+        raise DesignError(f"`labels`: {counts} make {math.prod(counts)} rules; at most {MAX_RULES} are allowed")
     flat = ranges.reshape(n * p, 2)
     base = GridRuleBase(inputs, [_labels(flat[k, 0], flat[k, 1], c) for k, c in zip(inputs, counts)])
     samples = _samples(ranges)
@@ -593,6 +610,8 @@ def _deadzone(spec: PlantSpec, btp: Array, rho: float, ranges: Array, xi: Array,
     if np.any(accuracy <= 0):
         raise DesignError(f"`accuracy` must be > 0, got {accuracy.tolist()}")
     noise = _finite(_per_state(spec.noise, n, p, "noise"), "noise")
+    if np.any(noise < 0):
+        raise DesignError(f"`noise` must be >= 0, got {noise.tolist()}")
     sigma_noise = float(np.sqrt(np.sum((btp * noise) ** 2)))
     floor = NOISE_SIGMAS * sigma_noise
     reach = float(np.min(np.abs(btp[:, 0]) * accuracy))
@@ -683,11 +702,47 @@ def _initial(spec: PlantSpec, base: GridRuleBase, samples: Array, bounds: Mappin
                                      "the labels sum to one, so this puts G^ at sqrt(g_lo g_hi) I, the geometric "
                                      f"mean of the bounds (off by at most sqrt(hi/lo) = "
                                      f"{math.sqrt(known['hi'] / known['lo']):.3g} x)"))
-    report.choices.append(Choice("adapted blocks", "theta_c and omega; theta_a fixed at 0",
-                                 "measured: on the README's example plant adapting the spreads from omega_ii = 1 "
-                                 "ends about 7x worse than omega from 0 with fixed spreads (tests/test_design_"
-                                 "assistant.py re-measures it); the spread term is for asymmetric consequents"))
     return {"theta_c": theta_c, "theta_a": np.zeros((n, m)), "omega": omega}, approximation
+
+
+def _adapted_blocks(spec: PlantSpec, design: dict[str, Any], parameters: dict[str, Array],
+                    report: DesignReport) -> None:
+    """Which blocks adapt and from which credits: measured on the trial plant when there is one."""
+    if spec.trial_plant is None:
+        report.choices.append(Choice("adapted blocks", "theta_c and omega; theta_a fixed at 0",
+                                     "measured: on the README's example plant adapting the spreads from omega_ii = "
+                                     "1 ends about 7x worse than omega from 0 with fixed spreads (tests/"
+                                     "test_design_assistant.py re-measures it); give trial_plant to measure on "
+                                     "this plant's model"))
+        return
+    if spec.trial_reference is None:
+        raise DesignError("`trial_reference` is required with `trial_plant`")
+    from neurofuzzy.simulate import simulate
+
+    n, m = parameters["omega"].shape[0], parameters["omega"].shape[2]
+    credits = {"as above": parameters["omega"], "0 (G^ = I)": np.zeros((n, n, m))}
+    results: dict[tuple[bool, str], float] = {}
+    for spreads in (False, True):
+        for name, omega in credits.items():
+            trial = {**design, "adapt_spreads": spreads}
+            controller = design_file.build(trial, {**parameters, "omega": omega})
+            try:
+                run = simulate(spec.trial_plant, controller, spec.trial_reference, spec.trial_time, spec.dt,
+                               x0=spec.trial_x0, progress=False)
+                tail = run.e[run.t >= 0.5 * spec.trial_time]
+                error = float(np.sqrt(np.mean(tail**2))) if np.all(np.isfinite(run.x)) else math.inf
+            except ValueError:
+                error = math.inf
+            results[(spreads, name)] = error
+    spreads, name = min(results, key=lambda key: (results[key], key[0], key[1] != "as above"))
+    design["adapt_spreads"] = spreads
+    parameters["omega"] = credits[name]
+    table = "; ".join(f"{'adapted' if a else 'fixed'} spreads, omega(0) {c}: {e:.3g}"
+                      for (a, c), e in results.items())
+    report.choices.append(Choice("adapted blocks", f"theta_c, omega{' and theta_a' if spreads else ''}; omega(0) "
+                                 f"{name}", f"measured on the trial plant, RMS error over the last half of "
+                                 f"{spec.trial_time:g} s: {table}"))
+    report.quantities["trial"] = results
 
 
 def _cost(n: int, p: int, base: GridRuleBase, report: DesignReport) -> None:
@@ -739,8 +794,10 @@ def design_for(spec: PlantSpec) -> DesignReport:
     n, p = int(spec.subsystems), int(spec.order)
     if n < 1 or p < 1:
         raise DesignError(f"`subsystems` and `order` must be >= 1, got {n} and {p}")
-    if not spec.dt > 0:
-        raise DesignError(f"`dt` must be > 0, got {spec.dt}")
+    if not 0 < spec.dt < math.inf:
+        raise DesignError(f"`dt` must be > 0 and finite, got {spec.dt}")
+    if not 1 <= spec.max_rules <= MAX_RULES:
+        raise DesignError(f"`max_rules` must be in [1, {MAX_RULES}], got {spec.max_rules}")
     ranges = _ranges(spec)
     report = DesignReport(design={}, parameters={})
     alpha = _alpha(spec, report)
@@ -776,6 +833,7 @@ def design_for(spec: PlantSpec) -> DesignReport:
     xi = float(spec.disturbance) + approximation
     report.quantities["approximation"] = approximation
     design["deadzone"] = _deadzone(spec, btp, rho, ranges, xi, report)
+    _adapted_blocks(spec, design, parameters, report)
     _cost(n, p, base, report)
     report.design = design
     report.parameters = parameters
@@ -799,7 +857,8 @@ def load_spec(path: design_file.PathLike) -> PlantSpec:
     """A :class:`PlantSpec` from a TOML file whose keys are the fields of :class:`PlantSpec`.
 
     ``nominal_model`` is an import path ``"package.module:attribute"`` (called when it is a function or a
-    class); ``nominal_gain`` may be a constant matrix. Callables cannot be written in TOML otherwise.
+    class); ``nominal_gain`` may be a constant matrix. Callables cannot be written in TOML otherwise, so the
+    trial runs (``trial_plant``, ``trial_reference``, ``trial_x0``) are for specs made in Python.
 
     Parameters
     ----------
@@ -821,7 +880,7 @@ def load_spec(path: design_file.PathLike) -> PlantSpec:
         document = design_file._toml_loads(text)
     except ValueError as error:
         raise DesignError(f"{path}: not a valid TOML file: {error}") from error
-    known = {f.name for f in fields(PlantSpec)} - {"nominal_drift"}
+    known = {f.name for f in fields(PlantSpec)} - {"nominal_drift", "trial_plant", "trial_reference", "trial_x0"}
     unknown = sorted(set(document) - known)
     if unknown:
         raise DesignError(f"`{unknown[0]}`: unknown key in the spec; allowed: {sorted(known)}")

@@ -11,8 +11,9 @@
                relative degree 4; in the coordinates (y, y', y'', y''') it is y'''' = f(x) + (k / (I J)) u
 
 Each example is a :class:`~neurofuzzy.design_assistant.PlantSpec` written from what a control engineer would know
-(ranges, bounds, a nominal model where there is one), a plant to run, a reference and a duration: no value of the
-design is tuned by hand. :func:`run` designs and simulates one; ``python -m neurofuzzy.design_examples`` runs all
+(ranges, bounds, a nominal model where there is one, which then also serves as the trial plant on which the
+assistant measures which blocks adapt), a plant to run, a reference and a duration: no value of the design is
+tuned by hand. :func:`run` designs and simulates one; ``python -m neurofuzzy.design_examples`` runs all
 four and prints the table that ``docs/design-assistant.md`` and the README show.
 """
 
@@ -137,6 +138,7 @@ def _pendulum() -> Example:
     spec = PlantSpec(
         subsystems=1, order=2, ranges=[[[-0.5, 0.5], [-1.0, 1.0]]], accuracy=0.005, bandwidth=10.0, noise=0.0,
         disturbance=0.5, nominal_model=nominal, reference_frequency=1.0, dt=paper.DT,
+        trial_plant=nominal, trial_reference=plant.reference, trial_x0=plant.initial_state(),
     )
     return Example("pendulum", spec, plant, plant.reference, plant.initial_state(), paper.DURATION,
                    lambda: paper.run_pendulum(seed=0))
@@ -147,7 +149,8 @@ def _robot() -> Example:
     spec = PlantSpec(
         subsystems=2, order=2, ranges=[[[-2.0, 2.0], [-2.0, 2.0]], [[-2.0, 2.0], [-2.0, 2.0]]], accuracy=0.01,
         bandwidth=10.0, noise=0.0, disturbance=2.0, nominal_model=paper.nominal_robot(), reference_frequency=0.8,
-        dt=paper.DT,
+        dt=paper.DT, trial_plant=paper.nominal_robot(), trial_reference=plant.reference,
+        trial_x0=plant.initial_state(),
     )
     return Example("robot", spec, plant, plant.reference, plant.initial_state(), paper.DURATION,
                    lambda: paper.run_robot(seed=0))
@@ -170,7 +173,7 @@ def _arm() -> Example:
     spec = PlantSpec(
         subsystems=1, order=4, ranges=[[[-1.0, 1.0], [-1.0, 1.0], [-2.0, 2.0], [-4.0, 4.0]]], accuracy=0.005,
         bandwidth=8.0, noise=0.0, disturbance=0.0, nominal_model=nominal, reference_frequency=1.0, dt=1e-3,
-        inputs=[0, 1, 2],
+        inputs=[0, 1, 2], trial_plant=nominal, trial_reference=_sinusoid_reference(0.5, 1.0, 4), trial_x0=np.zeros(4),
     )
     return Example("arm", spec, plant, _sinusoid_reference(0.5, 1.0, 4), np.zeros(4), 20.0)
 
