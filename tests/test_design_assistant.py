@@ -288,3 +288,8 @@ def test_the_tables_of_the_docs_are_what_the_examples_measure(document: str, hea
         if reference is not None:
             paper_rms, _ = design_examples.tail_errors(reference())
             assert cells[3] == ", ".join(f"{v:.3g}" for v in paper_rms)
+    trial = runs["robot"][0].quantities["trial"]
+    if document.startswith("docs"):
+        quoted = (f"{trial[(False, 'as above')]:.3f} with them, {trial[(True, 'as above')]:.2g} with\nadapted spreads, "
+                  f"{trial[(False, '0 (G^ = I)')]:.2f} from Ĝ = I")
+        assert quoted in text
