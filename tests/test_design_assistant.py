@@ -31,7 +31,7 @@ def test_alpha_puts_the_error_poles_where_asked(poles: list[complex]) -> None:
     p = len(poles)
     ranges = [[[-1.0, 1.0]] * p]
     report = nf.design_for(_spec(order=p, ranges=ranges, bandwidth=None, poles=poles))
-    alpha = np.array(report.design["alpha"][0])
+    alpha = np.array(report.data["alpha"][0])
     # The companion matrix of (24), rebuilt here: alpha[0] multiplies the position error.
     a = np.eye(p, k=1)
     a[-1, :] = -alpha
@@ -39,7 +39,7 @@ def test_alpha_puts_the_error_poles_where_asked(poles: list[complex]) -> None:
 
 
 def test_a_bandwidth_gives_a_repeated_pole_and_the_paper_alpha_warns_of_its_slow_pole() -> None:
-    assert nf.design_for(_spec(bandwidth=5.0)).design["alpha"] == [[25.0, 10.0]]
+    assert nf.design_for(_spec(bandwidth=5.0)).data["alpha"] == [[25.0, 10.0]]
     report = nf.design_for(_spec(bandwidth=None, alpha=[10.0, 100.0], reference_frequency=1.0))
     slow = [w for w in report.warnings if "slower than the fastest" in w]
     assert slow and "-0.1" in slow[0]
@@ -48,7 +48,7 @@ def test_a_bandwidth_gives_a_repeated_pole_and_the_paper_alpha_warns_of_its_slow
 
 def test_rho_has_margin_over_gamma_star_and_p_solves_the_riccati_equation_stabilisingly() -> None:
     report = nf.design_for(_spec(bandwidth=3.0))
-    alpha = np.array(report.design["alpha"][0])
+    alpha = np.array(report.data["alpha"][0])
     a = np.array([[0.0, 1.0], [-alpha[0], -alpha[1]]])
     b = np.array([[0.0], [1.0]])
     q = 10.0 * np.eye(2)
@@ -58,7 +58,7 @@ def test_rho_has_margin_over_gamma_star_and_p_solves_the_riccati_equation_stabil
     sweep = max(np.linalg.norm(np.sqrt(10.0) * np.linalg.solve(1j * w * np.eye(2) - a, b)) for w in
                 np.linspace(0.0, 50.0, 20001))
     assert report.quantities["gamma_star"][0] == pytest.approx(sweep, rel=1e-6)
-    p = np.array(report.design["riccati"][0])
+    p = np.array(report.data["riccati"][0])
     residual = a.T @ p + p @ a + p @ b @ b.T @ p / rho**2 + q
     assert np.abs(residual).max() < 1e-9 * np.abs(p).max()
     assert np.all(np.linalg.eigvals(a + b @ b.T @ p / rho**2).real < 0)
@@ -78,7 +78,7 @@ def test_the_deadzone_is_above_the_noise_and_below_the_accuracy_goal() -> None:
     report = nf.design_for(_spec(noise=noise))
     btp = report.quantities["btp"][0]
     sigma_noise = np.sqrt((btp[0] * noise[0]) ** 2 + (btp[1] * noise[1]) ** 2)
-    d0 = report.design["deadzone"]
+    d0 = report.data["deadzone"]
     assert 3.0 * sigma_noise <= d0 < abs(btp[0]) * 0.01
     assert report.quantities["deadzone_position"][0] == pytest.approx(d0 / abs(btp[0]))
     assert not [w for w in report.warnings if "deadzone" in w or "cannot be met" in w or "never start" in w]
@@ -89,7 +89,7 @@ def test_noise_that_hides_the_accuracy_goal_is_reported_with_the_reachable_accur
     warning = next(w for w in report.warnings if "cannot be met" in w)
     btp = report.quantities["btp"][0]
     floor = 3.0 * np.sqrt((btp[0] * 0.01) ** 2 + (btp[1] * 0.05) ** 2)
-    assert report.design["deadzone"] == pytest.approx(floor)
+    assert report.data["deadzone"] == pytest.approx(floor)
     assert f"{floor / abs(btp[0]):.3g}" in warning
 
 
@@ -150,7 +150,7 @@ def test_a_trial_plant_decides_which_blocks_adapt_by_measurement() -> None:
     trial = report.quantities["trial"]
     assert len(trial) == 4 and all(np.isfinite(list(trial.values())))
     spreads, credits = min(trial, key=trial.get)
-    assert report.design["adapt_spreads"] == spreads
+    assert report.data["adapt_spreads"] == spreads
     chosen = next(c for c in report.choices if c.name == "adapted blocks")
     assert f"omega(0) {credits}" in chosen.value and "measured on the trial plant" in chosen.reason
     # The chosen run is reproduced by the design the report returns.

@@ -185,8 +185,9 @@ class DesignReport:
 
     Attributes
     ----------
-    design : dict
-        The design in the schema of :mod:`neurofuzzy.design_file`.
+    data : dict
+        The design as plain data in the schema of :mod:`neurofuzzy.design_file` (``design`` is the native
+        object built from it).
     parameters : dict
         The initial ``theta_c``, ``theta_a`` and ``omega``.
     choices : list of Choice
@@ -198,15 +199,20 @@ class DesignReport:
         ``rules``, ``state_bytes_f32``, ...), per subsystem where they differ.
     """
 
-    design: dict[str, Any]
+    data: dict[str, Any]
     parameters: dict[str, Array]
     choices: list[Choice] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     quantities: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def design(self) -> Any:
+        """The design as the native object (:class:`Design`), built from :attr:`data`."""
+        return design_file.design_from_data(self.data)
+
     def controller(self) -> Controller:
         """A new controller of this design, at the initial parameters."""
-        return design_file.build(self.design, self.parameters)
+        return design_file.build(self.data, self.parameters)
 
     def save(self, path: design_file.PathLike) -> None:
         """Writes the design with its initial parameters as a controller file (see :mod:`neurofuzzy.design_file`).
@@ -773,7 +779,8 @@ def design_for(spec: PlantSpec) -> DesignReport:
     Returns
     -------
     DesignReport
-        ``report.design`` (the file schema), ``report.parameters``, ``report.controller()`` and the text.
+        ``report.data`` (the design in the file schema), ``report.design`` (the native design),
+        ``report.parameters``, ``report.controller()`` and the text.
 
     Raises
     ------
@@ -786,7 +793,7 @@ def design_for(spec: PlantSpec) -> DesignReport:
     >>> spec = nf.PlantSpec(subsystems=1, order=2, ranges=[[[-1, 1], [-2, 2]]], accuracy=0.01, bandwidth=5.0,
     ...                     gain_eigenvalues=(1.0, 2.0), drift_bound=5.0)
     >>> report = nf.design_for(spec)
-    >>> report.design["alpha"]
+    >>> report.data["alpha"]
     [[25.0, 10.0]]
     >>> report.quantities["rules"]
     49
@@ -799,7 +806,7 @@ def design_for(spec: PlantSpec) -> DesignReport:
     if not 1 <= spec.max_rules <= MAX_RULES:
         raise DesignError(f"`max_rules` must be in [1, {MAX_RULES}], got {spec.max_rules}")
     ranges = _ranges(spec)
-    report = DesignReport(design={}, parameters={})
+    report = DesignReport(data={}, parameters={})
     alpha = _alpha(spec, report)
     riccati, rho, btp = _riccati(alpha, report)
     base = _rule_base(spec, ranges, report)
@@ -835,7 +842,7 @@ def design_for(spec: PlantSpec) -> DesignReport:
     design["deadzone"] = _deadzone(spec, btp, rho, ranges, xi, report)
     _adapted_blocks(spec, design, parameters, report)
     _cost(n, p, base, report)
-    report.design = design
+    report.data = design
     report.parameters = parameters
     report.controller()  # validates the whole design and the parameters once more
     return report

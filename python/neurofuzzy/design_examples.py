@@ -238,7 +238,7 @@ def main() -> int:
     for name in EXAMPLES:
         report, result = run(name)
         rms, peak = tail_errors(result)
-        line = (f"{name:9s} {report.quantities['rules']:5d} {report.design['deadzone']:9.3g} {_vector(rms):>16s} "
+        line = (f"{name:9s} {report.quantities['rules']:5d} {report.data['deadzone']:9.3g} {_vector(rms):>16s} "
                 f"{_vector(peak):>18s} {_vector(np.abs(result.u).max(axis=0)):>14s}")
         reference = example(name).paper
         if reference is not None:

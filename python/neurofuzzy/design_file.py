@@ -82,6 +82,7 @@ __all__ = [
     "rule_base_data",
     "design_data",
     "parameters_data",
+    "design_from_data",
     "controller_data",
     "build",
     "dumps",
@@ -286,6 +287,22 @@ def parameters_data(controller: Controller) -> dict[str, NDArray[np.float64]]:
     if callable(learned):
         return {key: np.asarray(value, dtype=np.float64) for key, value in learned().items()}
     return {key: np.asarray(getattr(learned, key), dtype=np.float64) for key in ("theta_c", "theta_a", "omega")}
+
+
+def design_from_data(data: Mapping[str, Any]) -> Any:
+    """The native design of ``data`` (the file's schema; ``format``, ``version``, ``parameters`` and ``state`` are
+    ignored), built and so validated by the native constructor.
+
+    Parameters
+    ----------
+    data : mapping
+        A design in the file's schema, as :func:`design_data` returns it or :func:`loads` reads it.
+    """
+    design = {key: value for key, value in data.items() if key not in ("format", "version", "parameters", "state")}
+    native_design = getattr(_core, "Design", None)
+    if native_design is not None:
+        return native_design.from_dict(design)
+    return build(design)
 
 
 def build(data: Mapping[str, Any], parameters: Optional[Mapping[str, Any]] = None) -> Controller:
