@@ -172,7 +172,17 @@ class PlantSpec:
 
 @dataclass(frozen=True)
 class Choice:
-    """One value of the design and the reason for it."""
+    """One value of the design and the reason for it.
+
+    Parameters
+    ----------
+    name : str
+        What was chosen (``"alpha"``, ``"deadzone d_0"``, ...).
+    value : str
+        The value, as text.
+    reason : str
+        Why, with the numbers behind it.
+    """
 
     name: str
     value: str

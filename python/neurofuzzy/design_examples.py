@@ -58,16 +58,38 @@ class Duffing:
         self.damping, self.forcing, self.frequency = damping, forcing, frequency
 
     def drift(self, x: ArrayLike) -> Array:
-        """``f(x) = -c y' + y - y^3``, shape ``(1,)``."""
+        """``f(x) = -c y' + y - y^3``, shape ``(1,)``.
+
+        Parameters
+        ----------
+        x : array_like
+            The state ``(y, y')``.
+        """
         y, v = np.asarray(x, dtype=np.float64)
         return np.array([-self.damping * v + y - y**3])
 
     def gain(self, x: ArrayLike) -> Array:
-        """``G = 1``, shape ``(1, 1)``."""
+        """``G = 1``, shape ``(1, 1)``.
+
+        Parameters
+        ----------
+        x : array_like
+            The state ``(y, y')``.
+        """
         return np.ones((1, 1))
 
     def derivative(self, t: float, x: Array, u: Array) -> Array:
-        """``(y', y'')``."""
+        """``(y', y'')``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : numpy.ndarray
+            The state.
+        u : numpy.ndarray
+            The input, shape ``(1,)``.
+        """
         disturbance = self.forcing * math.cos(self.frequency * t)
         return np.array([x[1], self.drift(x)[0] + u[0] + disturbance])
 
@@ -99,24 +121,64 @@ class FlexibleJointArm:
         self.inertia, self.rotor, self.mgl, self.stiffness = inertia, rotor, mgl, stiffness
 
     def drift(self, x: ArrayLike) -> Array:
-        """``f(x)``, shape ``(1,)``."""
+        """``f(x)``, shape ``(1,)``.
+
+        Parameters
+        ----------
+        x : array_like
+            The state ``(y, y', y'', y''')``.
+        """
         y, v, a, _ = np.asarray(x, dtype=np.float64)
         i, j, mgl, k = self.inertia, self.rotor, self.mgl, self.stiffness
         return np.array([(mgl * (math.sin(y) * v**2 - math.cos(y) * a) - k * a - (k / j) * (i * a + mgl * math.sin(y)))
                          / i])
 
     def gain(self, x: ArrayLike) -> Array:
-        """``G = k / (I J)``, shape ``(1, 1)``."""
+        """``G = k / (I J)``, shape ``(1, 1)``.
+
+        Parameters
+        ----------
+        x : array_like
+            The state ``(y, y', y'', y''')``.
+        """
         return np.full((1, 1), self.stiffness / (self.inertia * self.rotor))
 
     def derivative(self, t: float, x: Array, u: Array) -> Array:
-        """``(y', y'', y''', y'''')``."""
+        """``(y', y'', y''', y'''')``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : numpy.ndarray
+            The state.
+        u : numpy.ndarray
+            The input, shape ``(1,)``.
+        """
         return np.array([x[1], x[2], x[3], self.drift(x)[0] + self.gain(x)[0, 0] * u[0]])
 
 
 @dataclass(frozen=True)
 class Example:
-    """A plant, what is known of it, a reference and a run length."""
+    """A plant, what is known of it, a reference and a run length.
+
+    Parameters
+    ----------
+    name : str
+        The example's name.
+    spec : PlantSpec
+        What the assistant is told.
+    plant : Plant
+        The plant the design runs on.
+    reference : callable
+        ``t -> (n, p+1)``.
+    x0 : numpy.ndarray
+        The initial state.
+    t_end : float
+        The run length, s.
+    paper : callable, optional
+        The paper's own run of this plant, for comparison.
+    """
 
     name: str
     spec: PlantSpec
