@@ -101,13 +101,26 @@ def test_a_design_file_has_no_learned_parameters_and_loads_at_the_initial_ones(t
     text = (tmp_path / "d.toml").read_text()
     assert "[parameters]" not in text and "[state]" not in text
     loaded = nf.load_design(tmp_path / "d.toml")
-    np.testing.assert_array_equal(design_file.parameters_data(loaded)["theta_c"], np.zeros((2, 256)))
+    assert loaded == controller.design == nf.Design.load(tmp_path / "d.toml")
+    np.testing.assert_array_equal(nf.Controller(loaded).parameters.theta_c, np.zeros((2, 256)))
+    controller.design.save(tmp_path / "e.toml")
+    assert (tmp_path / "e.toml").read_text() == text
     with pytest.raises(DesignError, match="`parameters`: missing"):
         nf.load_controller(tmp_path / "d.toml")
 
 
+@pytest.mark.parametrize("name", ["pendulum", "robot"])
+def test_the_firmwares_files_written_in_rust_load_as_the_papers_controllers_bit_for_bit(name: str) -> None:
+    path = DATA.parent.parent / "firmware" / "designs" / f"{name}.toml"
+    loaded = nf.Controller.load(path)
+    reference = paper.pendulum_controller(seed=0) if name == "pendulum" else paper.robot_controller(seed=0)
+    assert loaded.design == reference.design
+    for key, value in design_file.parameters_data(reference).items():
+        np.testing.assert_array_equal(design_file.parameters_data(loaded)[key], value)
+
+
 def test_the_sample_files_are_what_the_writer_writes_today() -> None:
-    # tests/data/pendulum_design.toml is the sample that the Rust reader and the firmware also read.
+    # tests/data holds the samples for the other readers of the format (the Rust reader parses both).
     assert (DATA / "pendulum_design.toml").read_text() == _pendulum_text()
     duffing = nf.design_for(design_file_spec())
     expected = design_file.dumps(design_file.controller_data(duffing.controller()))

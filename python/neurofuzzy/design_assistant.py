@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from neurofuzzy._core import (
     Controller,
+    Design,
     GridRuleBase,
     Membership,
     Shape,
@@ -216,7 +217,7 @@ class DesignReport:
     quantities: dict[str, Any] = field(default_factory=dict)
 
     @property
-    def design(self) -> Any:
+    def design(self) -> Design:
         """The design as the native object (:class:`Design`), built from :attr:`data`."""
         return design_file.design_from_data(self.data)
 
@@ -704,7 +705,7 @@ def _initial(spec: PlantSpec, base: GridRuleBase, samples: Array, bounds: Mappin
                                      "fuzzy approximation error is estimated as sup |f| / (labels per input)"))
     nominal = known["nominal"]
     if nominal is not None:
-        fit = fit_credits(getattr(probe, "design", probe), samples, nominal, method="minimum_norm")
+        fit = fit_credits(probe.design, samples, nominal, method="minimum_norm")
         omega = np.asarray(fit["omega"], dtype=np.float64)
         report.choices.append(Choice("omega(0)", f"least squares against the nominal G0 at {len(samples)} points",
                                      f"section 6.2; rms residual {fit['rms_residual']:.3g}, max "

@@ -71,8 +71,7 @@ from typing import Any, Callable, Optional, Union, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from neurofuzzy import _core
-from neurofuzzy._core import Controller, GridRuleBase, LrSet, Membership, Shape
+from neurofuzzy._core import Controller, Design, GridRuleBase, LrSet, Membership, Parameters, Shape
 from neurofuzzy.errors import DesignError
 
 __all__ = [
@@ -102,6 +101,8 @@ COUNTERS = ("steps", "adaptations", "deadzone", "supervisor_interventions", "pro
 
 PathLike = Union[str, "os.PathLike[str]"]
 Data = dict[str, Any]
+#: Keys of a controller file that are not the design's.
+_NOT_DESIGN = ("format", "version", "parameters", "state")
 
 # --- From the native objects to plain data ---------------------------------------------------------------------
 
@@ -146,60 +147,21 @@ def _list(value: Any) -> Any:
     return np.asarray(value, dtype=np.float64).tolist()
 
 
-def design_data(controller: Controller) -> Data:
-    """The design of ``controller`` as plain data in the file's schema (without ``format`` and ``version``).
+def design_data(design: Union[Design, Controller]) -> Data:
+    """A design (or a controller's design) as plain data in the file's schema (without ``format``, ``version``).
 
     Parameters
     ----------
-    controller : Controller
-        The controller whose design to describe.
+    design : Design or Controller
+        The design, or the controller whose design to describe.
 
     Returns
     -------
     dict
-        Lists, floats, ints, bools and strings only.
+        Lists, floats, ints, bools and strings only: :meth:`Design.to_dict`.
     """
-    native = getattr(controller, "design", None)
-    if native is not None:
-        return cast(Data, native.to_dict())
-    args, kwargs = controller.__getnewargs_ex__()
-    bases: list[GridRuleBase] = list(args[0])
-    n, p = len(bases), int(np.shape(args[1])[1])
-    rule_bases = [rule_base_data(base) for base in bases]
-    if all(base == rule_bases[0] for base in rule_bases):
-        rule_bases = rule_bases[:1]
-    if kwargs["supervisor"] == "spd":
-        supervisor: Data = {"kind": "spd", "delta": float(kwargs["delta"])}
-    else:
-        supervisor = {
-            "kind": "general",
-            "delta_diagonal": float(kwargs["delta_diagonal"]),
-            "delta_singular": float(kwargs["delta_singular"]),
-        }
-    return {
-        "subsystems": n,
-        "order": p,
-        "shape": _shape_data(kwargs["shape"]),
-        "alpha": _list(args[1]),
-        "riccati": _list(kwargs["riccati"]),
-        "deadzone": float(kwargs["deadzone"]),
-        "projection": str(kwargs["projection"]),
-        "symmetric": bool(kwargs["symmetric"]),
-        "adapt_spreads": bool(kwargs["adapt_spreads"]),
-        "gains": {
-            "centres": _list(kwargs["gain_centres"]),
-            "spreads": _list(kwargs["gain_spreads"]),
-            "credits": _list(kwargs["gain_credits"]),
-        },
-        "bounds": {
-            "centres": float(kwargs["bound_centres"]),
-            "spreads": float(kwargs["bound_spreads"]),
-            "credits": float(kwargs["bound_credits"]),
-            "boundary_layer": float(kwargs["boundary_layer"]),
-        },
-        "supervisor": supervisor,
-        "rule_base": rule_bases,
-    }
+    native = design if isinstance(design, Design) else design.design
+    return native.to_dict()
 
 
 def controller_data(controller: Controller) -> Data:
@@ -225,56 +187,6 @@ def controller_data(controller: Controller) -> Data:
 # --- From plain data to the native objects ---------------------------------------------------------------------
 
 
-def _shape(data: Data) -> Shape:
-    if data["kind"] == "type_iv":
-        return Shape.type_iv(data["a3"], data["a2"], data["a1"])
-    return cast(Shape, getattr(Shape, data["kind"])(data["b"]))
-
-
-def _label(data: Data) -> Membership:
-    kind = data["kind"]
-    if kind == "lr":
-        return Membership.lr(data["centre"], data["left"], data["right"], _shape(data["shape"]))
-    if kind == "gaussian":
-        return Membership.gaussian(data["centre"], data["width"])
-    return cast(Membership, getattr(Membership, kind)(data["centre"], data["slope"]))
-
-
-def _rule_bases(data: Data) -> list[GridRuleBase]:
-    bases = [
-        GridRuleBase(base["inputs"], [[_label(label) for label in labels] for labels in base["labels"]])
-        for base in data["rule_base"]
-    ]
-    return bases * data["subsystems"] if len(bases) == 1 else bases
-
-
-def _constructor_kwargs(data: Data) -> dict[str, Any]:
-    """The keyword arguments of the native constructor for the design ``data``."""
-    supervisor = data["supervisor"]
-    kwargs: dict[str, Any] = {
-        "riccati": np.array(data["riccati"], dtype=np.float64),
-        "shape": _shape(data["shape"]),
-        "gain_centres": np.array(data["gains"]["centres"], dtype=np.float64),
-        "gain_spreads": np.array(data["gains"]["spreads"], dtype=np.float64),
-        "gain_credits": np.array(data["gains"]["credits"], dtype=np.float64),
-        "bound_centres": data["bounds"]["centres"],
-        "bound_spreads": data["bounds"]["spreads"],
-        "bound_credits": data["bounds"]["credits"],
-        "boundary_layer": data["bounds"]["boundary_layer"],
-        "deadzone": data["deadzone"],
-        "supervisor": supervisor["kind"],
-        "projection": data["projection"],
-        "symmetric": data["symmetric"],
-        "adapt_spreads": data["adapt_spreads"],
-    }
-    if supervisor["kind"] == "spd":
-        kwargs["delta"] = supervisor["delta"]
-    else:
-        kwargs["delta_diagonal"] = supervisor["delta_diagonal"]
-        kwargs["delta_singular"] = supervisor["delta_singular"]
-    return kwargs
-
-
 def parameters_data(controller: Controller) -> dict[str, NDArray[np.float64]]:
     """The learned parameters of ``controller``: ``theta_c``, ``theta_a`` and ``omega`` as arrays.
 
@@ -283,30 +195,24 @@ def parameters_data(controller: Controller) -> dict[str, NDArray[np.float64]]:
     controller : Controller
         The controller.
     """
-    learned: Any = controller.parameters
-    if callable(learned):
-        return {key: np.asarray(value, dtype=np.float64) for key, value in learned().items()}
-    return {key: np.asarray(getattr(learned, key), dtype=np.float64) for key in ("theta_c", "theta_a", "omega")}
+    learned = controller.parameters
+    return {"theta_c": learned.theta_c, "theta_a": learned.theta_a, "omega": learned.omega}
 
 
-def design_from_data(data: Mapping[str, Any]) -> Any:
-    """The native design of ``data`` (the file's schema; ``format``, ``version``, ``parameters`` and ``state`` are
-    ignored), built and so validated by the native constructor.
+def design_from_data(data: Mapping[str, Any]) -> Design:
+    """The :class:`Design` of ``data`` (the file's schema; ``format``, ``version``, ``parameters`` and ``state``
+    are ignored), built and so validated by the native constructor.
 
     Parameters
     ----------
     data : mapping
         A design in the file's schema, as :func:`design_data` returns it or :func:`loads` reads it.
     """
-    design = {key: value for key, value in data.items() if key not in ("format", "version", "parameters", "state")}
-    native_design = getattr(_core, "Design", None)
-    if native_design is not None:
-        return native_design.from_dict(design)
-    return build(design)
+    return Design.from_dict({key: value for key, value in data.items() if key not in _NOT_DESIGN})
 
 
 def build(data: Mapping[str, Any], parameters: Optional[Mapping[str, Any]] = None) -> Controller:
-    """The controller of the design ``data``, built (and so validated) by the native constructor.
+    """The controller of the design ``data``, built (and so validated) by the native constructors.
 
     Parameters
     ----------
@@ -314,26 +220,17 @@ def build(data: Mapping[str, Any], parameters: Optional[Mapping[str, Any]] = Non
         A design in the file's schema, as :func:`design_data` returns it (already checked by :func:`loads`, or
         made in code).
     parameters : mapping, optional
-        ``theta_c``, ``theta_a`` and ``omega``; default the constructor's initial parameters.
+        ``theta_c``, ``theta_a`` and ``omega``; default :meth:`Parameters.initial`.
 
     Returns
     -------
     Controller
     """
-    design = {key: value for key, value in data.items() if key not in ("format", "version", "parameters", "state")}
-    native_design = getattr(_core, "Design", None)
-    if native_design is not None:
-        native = native_design.from_dict(design)
-        constructor = cast(Any, Controller)
-        if parameters is None:
-            return cast(Controller, constructor(native))
-        arrays = [np.array(parameters[key], dtype=np.float64) for key in ("theta_c", "theta_a", "omega")]
-        return cast(Controller, constructor(native, getattr(_core, "Parameters")(*arrays)))
-    kwargs = _constructor_kwargs(design)
-    if parameters is not None:
-        for key in ("theta_c", "theta_a", "omega"):
-            kwargs[key] = np.array(parameters[key], dtype=np.float64)
-    return Controller(_rule_bases(design), np.array(design["alpha"], dtype=np.float64), **kwargs)
+    design = design_from_data(data)
+    if parameters is None:
+        return Controller(design)
+    arrays = [np.array(parameters[key], dtype=np.float64) for key in ("theta_c", "theta_a", "omega")]
+    return Controller(design, Parameters(*arrays))
 
 
 # --- The schema ------------------------------------------------------------------------------------------------
@@ -629,29 +526,25 @@ def _noted(path: PathLike, action: Callable[[], Any]) -> Any:
 
 def _restore(controller: Controller, counters: Mapping[str, int], frozen: bool) -> None:
     """Sets the running totals and the frozen flag of a controller just built at its saved parameters."""
-    learned: Any = controller.parameters
-    if callable(learned):
-        controller.__setstate__({**learned(), "counters": dict(counters), "frozen": frozen})
-    else:
-        controller.__setstate__({"parameters": learned, "counters": dict(counters), "frozen": frozen, "x": None,
-                                 "reference": None})
+    controller.__setstate__({"parameters": controller.parameters, "counters": dict(counters), "frozen": frozen,
+                             "x": None, "reference": None})
 
 
-def save_design(controller: Controller, path: PathLike) -> None:
-    """Writes the design of ``controller`` (without its learned parameters) to ``path``.
+def save_design(design: Union[Design, Controller], path: PathLike) -> None:
+    """Writes a design (or a controller's design, without its learned parameters) to ``path``.
 
     Parameters
     ----------
-    controller : Controller
-        The controller whose design to write.
+    design : Design or Controller
+        The design to write.
     path : str or os.PathLike
         The file to write (replaced if it exists).
     """
-    _write(path, dumps(design_data(controller)))
+    _write(path, dumps(design_data(design)))
 
 
-def load_design(path: PathLike) -> Controller:
-    """The controller of the design in ``path``, with the constructor's initial parameters.
+def load_design(path: PathLike) -> Design:
+    """The design in ``path``.
 
     Parameters
     ----------
@@ -661,14 +554,14 @@ def load_design(path: PathLike) -> Controller:
 
     Returns
     -------
-    Controller
+    Design
 
     Raises
     ------
     DesignError, InfeasibleDesignError, DimensionError, NonFiniteError
         As :func:`loads` and the native constructor raise them.
     """
-    return cast(Controller, _noted(path, lambda: build(loads(_read(path)))))
+    return cast(Design, _noted(path, lambda: design_from_data(loads(_read(path)))))
 
 
 def save_controller(controller: Controller, path: PathLike) -> None:

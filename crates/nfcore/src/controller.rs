@@ -13,7 +13,7 @@
 
 use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
 
-use crate::adaptation::{self, Signals};
+use crate::adaptation::{self, Projection, Signals};
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
@@ -39,13 +39,16 @@ where
     pub feedforward: OVector<T, N>,
 }
 
-/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing).
+/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing; with
+/// fixed sizes [`StepReport::telemetry`] copies it into an owned [`crate::Telemetry`]).
 #[derive(Debug)]
-pub struct StepReport<'a, T, N>
+pub struct StepReport<'a, T, N, P>
 where
     T: Real,
     N: Dim,
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+    P: Dim,
+    DefaultAllocator:
+        nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<N, N> + nalgebra::allocator::Allocator<P, N>,
 {
     /// The control `u` of (32), to apply until the next step.
     pub u: &'a OVector<T, N>,
@@ -61,6 +64,14 @@ where
     pub supervisor: Intervention<T>,
     /// `V = ½ Σ e_iᵀ P_i e_i`, the error part of the Lyapunov function (45)-(46).
     pub lyapunov: T,
+    /// The tracking error: column `i` is `e_i = x_i − (y_id, …, y_id^(p−1))`.
+    pub error: &'a OMatrix<T, P, N>,
+    /// `f̂_i`, the estimate of `f_i` (25), (27).
+    pub f_hat: &'a OVector<T, N>,
+    /// `Ĝ` after the supervisor, the matrix (32) was solved with.
+    pub g_hat: &'a OMatrix<T, N, N>,
+    /// `r_i = y_id^(p) − α_i · e_i` (24).
+    pub r: &'a OVector<T, N>,
 }
 
 /// Running totals since construction or the last [`Controller::reset_counters`].
@@ -110,6 +121,10 @@ where
     u: OVector<T, N>,
     sigma: OVector<T, N>,
     radial: OVector<T, N>,
+    /// For the step's report: f̂, r and Ĝ after the supervisor (`g_hat` is factorised in place by the solve).
+    f_hat: OVector<T, N>,
+    r: OVector<T, N>,
+    g_supervised: OMatrix<T, N, N>,
 }
 
 impl<T, N, P, K, L, M> Controller<T, N, P, K, L, M>
@@ -146,6 +161,9 @@ where
             u: OVector::zeros_generic(n, nalgebra::U1),
             sigma: OVector::zeros_generic(n, nalgebra::U1),
             radial: OVector::zeros_generic(n, nalgebra::U1),
+            f_hat: OVector::zeros_generic(n, nalgebra::U1),
+            r: OVector::zeros_generic(n, nalgebra::U1),
+            g_supervised: OMatrix::zeros_generic(n, n),
             design,
         };
         controller.set_parameters(parameters)?;
@@ -166,7 +184,8 @@ where
     ///
     /// # Errors
     /// [`Error::Dimension`] for a size other than the design's, [`Error::NonFinite`] for NaN or infinity,
-    /// [`Error::OutOfRange`] for a component outside M widened by ε*, [`Error::Inconsistent`] for credits that
+    /// [`Error::OutOfRange`] for a component outside M widened by ε* (component-wise projection only),
+    /// [`Error::Inconsistent`] for credits that
     /// are not symmetric in the symmetric variant. On error nothing changes.
     pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
         let d = &self.design;
@@ -175,10 +194,14 @@ where
         all_finite("theta_c", parameters.theta_c.iter())?;
         all_finite("theta_a", parameters.theta_a.iter())?;
         all_finite("omega", parameters.omega.iter())?;
-        let b = d.bounds;
-        within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
-        within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
-        within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
+        // The radial projection (36)-(37) does not clamp, so its steps can leave the box: a restore must accept
+        // every state they reach.
+        if d.projection == Projection::Componentwise {
+            let b = d.bounds;
+            within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
+            within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
+            within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
+        }
         if d.symmetric && !parameters.credits_symmetric() {
             return Err(Error::Inconsistent(
                 "the symmetric variant (39) needs omega_ij = omega_ji exactly",
@@ -284,7 +307,7 @@ where
         x: &OMatrix<T, P, N>,
         reference: &Reference<T, P, N>,
         dt: T,
-    ) -> Result<StepReport<'_, T, N>> {
+    ) -> Result<StepReport<'_, T, N, P>> {
         self.check_inputs(x, reference)?;
         positive("dt", dt)?;
         let supervisor = self.control_law(x, reference, true)?;
@@ -331,6 +354,10 @@ where
             projected,
             supervisor,
             lyapunov,
+            error: &self.error,
+            f_hat: &self.f_hat,
+            g_hat: &self.g_supervised,
+            r: &self.r,
         })
     }
 
@@ -408,6 +435,12 @@ where
             let f_hat = f_hat::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a, spread_term);
             let r = reference.feedforward[i] - d.alpha.column(i).dot(&self.error.column(i));
             self.rhs[i] = f_hat + r;
+            if let Some(slot) = self.f_hat.get_mut(i) {
+                *slot = f_hat;
+            }
+            if let Some(slot) = self.r.get_mut(i) {
+                *slot = r;
+            }
             for j in 0..n {
                 if d.symmetric && j < i {
                     self.g_hat[(i, j)] = self.g_hat[(j, i)];
@@ -426,6 +459,7 @@ where
                 coupling_scale: T::one(),
             }
         };
+        self.g_supervised.copy_from(&self.g_hat);
         self.u.copy_from(&self.rhs);
         if !solve_in_place(&mut self.g_hat, &mut self.u) || !self.u.iter().all(|v| v.is_finite()) {
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));
