@@ -1,7 +1,8 @@
 """Design files: a design, and a controller's learned parameters, as human-readable TOML.
 
-A design file holds everything the controller's constructor validates, with the solved Riccati matrices ``P_i``
-written out so that no solver runs on load; a controller file adds the learned parameters and the running state.
+A design file holds everything a :class:`Design` holds (:meth:`Design.to_dict`), with the solved Riccati matrices
+``P_i`` written out so that no solver runs on load; a controller file adds the learned parameters and the running
+state.
 Floats are written in shortest round-trip form (``repr``), so a file read back rebuilds the design and the
 parameters bit for bit, and a controller trained in simulation resumes exactly where it stopped.
 
@@ -55,8 +56,8 @@ Label kinds: ``lr`` (``centre``, ``left``, ``right``, ``shape``), ``gaussian`` (
 ``type_iii`` (each with ``b``) and ``type_iv`` (``a3``, ``a2``, ``a1``).
 
 Reading checks the keys and the shapes of the arrays (an unknown key, a missing key or a value of the wrong type
-is a :class:`~neurofuzzy.errors.DesignError` naming the key), then builds the controller through the native
-constructor, so every value is validated exactly as when a design is built in code.
+is a :class:`~neurofuzzy.errors.DesignError` naming the key), then builds the design by :meth:`Design.from_dict`, the
+native constructor, so every value is validated exactly as when a design is built in code.
 """
 
 from __future__ import annotations
