@@ -670,9 +670,9 @@ def _deadzone(spec: PlantSpec, btp: Array, rho: float, ranges: Array, xi: Array,
     if np.any(residual > accuracy):
         report.warnings.append(
             f"Theorem 1 guarantees only |e_1| <= {_fmt(residual)}, wider than the accuracy goal {_fmt(accuracy)}: "
-            f"the guarantee assumes the worst lumped error xi = {_fmt(xi)} throughout; a nominal model (a smaller "
-            "fuzzy approximation error) or a smaller disturbance bound narrows it. The loop usually does better "
-            "than the guarantee: measure it."
+            f"the guarantee assumes the worst lumped error xi = {_fmt(xi)} throughout; a better model of f or more "
+            "labels (a smaller fuzzy approximation error) or a smaller disturbance bound narrows it. The loop "
+            "usually does better than the guarantee: measure it."
         )
     report.quantities.update(sigma_noise=sigma_noise, deadzone=d0, residual_position=residual,
                              deadzone_position=admitted, accuracy=accuracy)
