@@ -205,6 +205,28 @@ def test_spec_files_are_read_with_clear_errors(tmp_path: Path) -> None:
         load_spec(bad)
 
 
+def test_a_spec_file_names_its_nominal_model_by_import_path() -> None:
+    spec = load_spec(DATA / "robot_spec.toml")
+    assert isinstance(spec.nominal_model, nf.TwoLinkRobot)
+    from_file = nf.design_for(spec)
+    in_code = nf.design_for(dataclasses.replace(design_examples.example("robot").spec, trial_plant=None))
+    assert from_file.data == in_code.data
+    for key, value in from_file.parameters.items():
+        np.testing.assert_array_equal(value, in_code.parameters[key])
+    bad = DATA / "robot_spec.toml"
+    with pytest.raises(DesignError, match="package.module:attribute"):
+        load_spec_text(bad.read_text().replace("neurofuzzy.paper:nominal_robot", "nominal_robot"))
+
+
+def load_spec_text(text: str) -> nf.PlantSpec:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "spec.toml"
+        path.write_text(text)
+        return load_spec(path)
+
+
 def test_the_command_prints_the_report_and_writes_a_controller_file(tmp_path: Path) -> None:
     out = tmp_path / "design.toml"
     result = subprocess.run([sys.executable, "-m", "neurofuzzy", "design", str(DATA / "duffing_spec.toml"), "--out",
