@@ -12,6 +12,8 @@
 //! - [`design`] binds the immutable `Design` and [`parameters`] the learned `Parameters`;
 //! - [`controller`] binds the `Controller` with its `StepResult`;
 //! - [`init`] binds `fit_credits`;
+//! - `design_file` adds `save` and `load` to `Design` and `Controller` (the design file, read and written in
+//!   Python);
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`error`] bridges [`nfcore::Error`] to Python exceptions; [`convert`] reads arguments by name;
 //!   [`limits`] holds the ceilings on sizes checked before allocating.
@@ -24,6 +26,7 @@ use pyo3::prelude::*;
 pub mod controller;
 mod convert;
 pub mod design;
+mod design_file;
 pub mod error;
 pub mod fsrca;
 pub mod init;
