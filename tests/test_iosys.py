@@ -14,7 +14,7 @@ control = pytest.importorskip("control")
 
 def plant_iosys(plant: nf.InvertedPendulum, dt: float) -> object:
     """The Rust pendulum as a discrete-time python-control system: its RK4 step with the input held over dt."""
-    states = [f"x[{k}]" for k in range(plant.states)]
+    states = ["x[0]", "x[1]"]
     return control.nlsys(
         lambda t, x, u, params: plant.step(t, x, u, dt),
         lambda t, x, u, params: x,
@@ -51,7 +51,7 @@ def test_the_wrapped_controller_is_not_changed() -> None:
     before = parameters_vector(controller)
     system = controller_iosys(controller, 1e-3)
     inputs = np.concatenate([[0.3, 0.0], [0.0, 0.0, 0.0]])
-    after = system._rhs(0.0, before, inputs)
+    after = system.updfcn(0.0, before, inputs, {})
     assert not np.array_equal(after, before)
     np.testing.assert_array_equal(parameters_vector(controller), before)
 

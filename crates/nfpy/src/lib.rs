@@ -33,6 +33,7 @@ pub mod parameters;
 pub mod plants;
 pub mod riccati;
 pub mod rule_base;
+mod rules;
 
 /// Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead.
 #[pymodule]
