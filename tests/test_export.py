@@ -2,39 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 import neurofuzzy as nf
 from neurofuzzy.export import ExportError, SugenoSystem, fuzzy_system_sugeno, label_names, label_term
-
-FUZZYLITE = shutil.which("fuzzylite")
-
-
-def fuzzylite_outputs(text: str, fmt: str, states: np.ndarray, tmp_path: Path) -> np.ndarray:
-    """The outputs of the fuzzylite tool for an engine written as FLL or FIS, one per row of ``states``."""
-    if FUZZYLITE is None:
-        if os.environ.get("CI"):
-            pytest.fail("the fuzzylite command-line tool is required in CI (Debian package fuzzylite)")
-        pytest.skip("the fuzzylite command-line tool is not installed (apt-get install fuzzylite)")
-    engine = tmp_path / f"engine.{fmt}"
-    engine.write_text(text)
-    inputs = tmp_path / "inputs.fld"
-    inputs.write_text("\n".join(" ".join(repr(float(v)) for v in row) for row in states) + "\n")
-    out = tmp_path / "outputs.fld"
-    subprocess.run(
-        [FUZZYLITE, "-i", str(engine), "-if", fmt, "-o", str(out), "-of", "fld", "-d", str(inputs),
-         "-decimals", "17", "-dheader", "false", "-dinputs", "false"],
-        check=True,
-        capture_output=True,
-    )
-    return np.array([float(line) for line in out.read_text().split()])
-
 
 def clear_of_the_engines_threshold(system: nf.FuzzySystem, candidates: np.ndarray) -> np.ndarray:
     """The states at which every rule's weighted firing strength is 0 or well above 1e-6.
@@ -91,18 +65,18 @@ def random_system(seed: int) -> nf.FuzzySystem:
 @pytest.mark.parametrize("fmt", ["fll", "fis"])
 @pytest.mark.parametrize("seed", range(6))
 def test_a_third_party_engine_evaluates_the_export_equal_to_the_centre_average(
-    fmt: str, seed: int, tmp_path: Path
+    fmt: str, seed: int, fuzzylite: Any
 ) -> None:
     system = random_system(seed)
     sugeno = fuzzy_system_sugeno(system)
     states = clear_of_the_engines_threshold(system, np.random.default_rng(100 + seed).uniform(-1.0, 1.0, (200, 3)))
     expected = np.array([system.centre_average(s) for s in states])
     text = sugeno.to_fll() if fmt == "fll" else sugeno.to_fis()
-    got = fuzzylite_outputs(text, fmt, states, tmp_path)
+    got = fuzzylite(text, fmt, states)
     np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9)
 
 
-def test_triangles_export_exactly_where_a_rule_fires(tmp_path: Path) -> None:
+def test_triangles_export_exactly_where_a_rule_fires(fuzzylite: Any) -> None:
     tri = nf.Shape.type_i(1.0)
     labels = [nf.Membership.lr(c, 0.6, 0.4, tri) for c in (-0.5, 0.0, 0.5)]
     base = nf.GridRuleBase([0, 1], [labels, labels])
@@ -114,7 +88,7 @@ def test_triangles_export_exactly_where_a_rule_fires(tmp_path: Path) -> None:
     np.testing.assert_allclose(sugeno.evaluate(states), expected, rtol=1e-12, atol=1e-12)
     for fmt in ("fll", "fis"):
         text = sugeno.to_fll() if fmt == "fll" else sugeno.to_fis()
-        np.testing.assert_allclose(fuzzylite_outputs(text, fmt, states, tmp_path), expected, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fuzzylite(text, fmt, states), expected, rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -6,17 +6,17 @@ import csv
 import io
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 import neurofuzzy as nf
 from neurofuzzy import paper
-from neurofuzzy.export import ExportError, controller_sugeno
+from neurofuzzy.export import ExportError, controller_sugeno, fuzzy_system_sugeno
 from neurofuzzy.plot_rules import learned_systems
 from neurofuzzy.rules import rule_table
 
-from test_export import fuzzylite_outputs
 
 
 def trained_pendulum(steps: int = 300) -> nf.Controller:
@@ -90,7 +90,7 @@ def fixed_spreads_pendulum(steps: int = 300) -> nf.Controller:
 
 
 @pytest.mark.parametrize("fmt", ["fll", "fis"])
-def test_the_learned_systems_evaluate_equal_in_a_third_party_engine(fmt: str, tmp_path: Path) -> None:
+def test_the_learned_systems_evaluate_equal_in_a_third_party_engine(fmt: str, fuzzylite: Any) -> None:
     controller = fixed_spreads_pendulum()
     systems = controller_sugeno(controller, 0)
     base = controller.design.rule_bases[0]
@@ -100,7 +100,7 @@ def test_the_learned_systems_evaluate_equal_in_a_third_party_engine(fmt: str, tm
     f, g = learned_systems(controller, 0, states)
     for name, expected in (("f_hat", f), ("g_hat_00", g[:, 0] - 1.0)):
         text = systems[name].to_fll() if fmt == "fll" else systems[name].to_fis()
-        got = fuzzylite_outputs(text, fmt, states, tmp_path)
+        got = fuzzylite(text, fmt, states)
         np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9)
 
 
@@ -127,3 +127,14 @@ def test_plots_draw(tmp_path: Path) -> None:
     figure, axes = control_surface(after, 0, (0, 1), before=before, points=11)
     assert len(axes) == 4
     figure.savefig(tmp_path / "surface.png")
+
+
+def test_the_methods_call_the_same_code() -> None:
+    controller = trained_pendulum(20)
+    assert controller.rule_table(0).records == rule_table(controller, 0).records
+    fixed = fixed_spreads_pendulum(20)
+    assert fixed.sugeno(0)["f_hat"] == controller_sugeno(fixed, 0)["f_hat"]
+    base = nf.GridRuleBase([0], [[nf.Membership.gaussian(-1.0, 1.0), nf.Membership.gaussian(1.0, 1.0)]])
+    system = nf.FuzzySystem(base, [0.0, 1.0], [1.0, 1.0], [1.0, 1.0], nf.Shape.type_iii(2.0))
+    assert system.to_fll() == fuzzy_system_sugeno(system).to_fll()
+    assert system.to_fis() == fuzzy_system_sugeno(system).to_fis()

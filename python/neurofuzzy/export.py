@@ -192,11 +192,12 @@ def label_term(label: Membership, name: str = "label") -> Term:
     >>> label_term(nf.Membership.lr(0.5, 0.2, 0.2, nf.Shape.type_iii(2.0)))
     Term(kind='bell', parameters=(0.5, 0.2, 1.0))
     """
-    constructor, args = label.__reduce__()
+    reduced: Any = label.__reduce__()
+    constructor, args = reduced
     kind = getattr(constructor, "__name__", "")
     if kind == "from_lr_set" or kind == "LrSet":
-        lr = args[0] if kind == "from_lr_set" else label
-        centre, left, right, shape = lr.centre, lr.left, lr.right, lr.shape
+        lr: Any = args[0] if kind == "from_lr_set" else label
+        centre, left, right, shape = float(lr.centre), float(lr.left), float(lr.right), lr.shape
         shape_kind, shape_args = shape.__reduce__()
         shape_name = getattr(shape_kind, "__name__", "")
         if shape_name == "type_i" and shape_args[0] == 1.0:
@@ -500,10 +501,8 @@ def fuzzy_system_sugeno(
 
 
 def _rule_base(controller: Controller, i: int) -> GridRuleBase:
-    bases: Any = controller.design.rule_bases
-    if isinstance(bases, (list, tuple)):
-        return bases[0] if len(bases) == 1 else bases[i]
-    return bases
+    bases = controller.design.rule_bases
+    return bases[0] if len(bases) == 1 else bases[i]
 
 
 def controller_sugeno(

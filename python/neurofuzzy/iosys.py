@@ -20,6 +20,7 @@ python-control is an optional dependency (``pip install neurofuzzy[control]``).
 from __future__ import annotations
 
 import copy
+import importlib
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -35,12 +36,11 @@ Array = NDArray[np.float64]
 
 def _control() -> Any:
     try:
-        import control
+        return importlib.import_module("control")
     except ImportError as error:  # pragma: no cover - depends on the environment
         raise ImportError(
             "the python-control bridge needs the python-control package: pip install 'neurofuzzy[control]'"
         ) from error
-    return control
 
 
 def _sizes(controller: Controller) -> tuple[int, int, int]:

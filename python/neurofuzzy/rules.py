@@ -14,8 +14,9 @@ of the last step, and the firing strength ``A^j`` is the rule's at the last step
 from __future__ import annotations
 
 import csv
+import importlib
 import io
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Union
 
@@ -106,7 +107,7 @@ class RuleTable:
             If pandas is not installed.
         """
         try:
-            import pandas as pd
+            pd = importlib.import_module("pandas")
         except ImportError as error:  # pragma: no cover - depends on the environment
             raise ImportError("RuleTable.to_pandas needs pandas: pip install pandas") from error
         return pd.DataFrame.from_records(list(self.records), columns=list(self.columns)).set_index("rule")
@@ -149,10 +150,8 @@ class RuleTable:
 
 
 def _rule_base(controller: Controller, i: int) -> GridRuleBase:
-    bases: Any = controller.design.rule_bases
-    if isinstance(bases, Sequence):
-        return bases[0] if len(bases) == 1 else bases[i]
-    return bases
+    bases = controller.design.rule_bases
+    return bases[0] if len(bases) == 1 else bases[i]
 
 
 def rule_table(controller: Controller, i: int) -> RuleTable:

@@ -29,7 +29,9 @@ impl Controller {
     /// IndexError
     ///     If ``i`` is not a subsystem index.
     fn rule_table<'py>(slf: &Bound<'py, Self>, i: usize) -> PyResult<Bound<'py, PyAny>> {
-        slf.py().import("neurofuzzy.rules")?.call_method1("rule_table", (slf, i))
+        slf.py()
+            .import("neurofuzzy.rules")?
+            .call_method1("rule_table", (slf, i))
     }
 
     /// The learned fuzzy systems of subsystem ``i`` (``f_hat`` and the learned part of each ``G_ij``) as
@@ -50,7 +52,9 @@ impl Controller {
     /// neurofuzzy.export.ExportError
     ///     If a label has no built-in term in the formats, or the spreads are adapted (``theta_a != 0``).
     fn sugeno<'py>(slf: &Bound<'py, Self>, i: usize) -> PyResult<Bound<'py, PyAny>> {
-        slf.py().import("neurofuzzy.export")?.call_method1("controller_sugeno", (slf, i))
+        slf.py()
+            .import("neurofuzzy.export")?
+            .call_method1("controller_sugeno", (slf, i))
     }
 }
 
@@ -68,7 +72,10 @@ impl FuzzySystem {
     /// neurofuzzy.export.ExportError
     ///     If a label has no built-in fuzzylite term or a rule skews its consequent.
     fn to_fll(slf: &Bound<'_, Self>) -> PyResult<String> {
-        let system = slf.py().import("neurofuzzy.export")?.call_method1("fuzzy_system_sugeno", (slf,))?;
+        let system = slf
+            .py()
+            .import("neurofuzzy.export")?
+            .call_method1("fuzzy_system_sugeno", (slf,))?;
         system.call_method0("to_fll")?.extract()
     }
 
@@ -84,7 +91,10 @@ impl FuzzySystem {
     /// neurofuzzy.export.ExportError
     ///     If a label has no built-in MATLAB term or a rule skews its consequent.
     fn to_fis(slf: &Bound<'_, Self>) -> PyResult<String> {
-        let system = slf.py().import("neurofuzzy.export")?.call_method1("fuzzy_system_sugeno", (slf,))?;
+        let system = slf
+            .py()
+            .import("neurofuzzy.export")?
+            .call_method1("fuzzy_system_sugeno", (slf,))?;
         system.call_method0("to_fis")?.extract()
     }
 }
