@@ -9,7 +9,7 @@ Usage:
 `collect` reads, for each board, `MACHINE.size.txt` (`llvm-size -A`), `MACHINE.qemu.txt` (the firmware's output)
 and `MACHINE.stack.txt` (firmware/stack_peak.py), and `host.txt` (`cargo run --release -p nffirmware`): every line
 `record KIND [NAME] key=value ...`. `check` compares a new measurement (`--measured`) with the recorded one, renders
-the README's block between `<!-- firmware-table:begin -->` and `<!-- firmware-table:end -->` from the recorded
+the README's block `<!-- generated: firmware-table -->` from the recorded
 numbers and fails if either differs; `--update` records the new measurement and rewrites the README instead.
 Instruction counts may differ from the record by their resolution (the SysTick phase under `-icount` varies from run
 to run by a tick, a third of an instruction on lm3s6965evb): at most 2 instructions.
@@ -30,7 +30,8 @@ CLOCKS_MHZ = (72, 168)
 PERIOD_S = 1e-3  # the control period of both experiments
 ROBOT_TARGET = 33_600  # instructions: 20 % of a 1 kHz period at 168 MHz on the Cortex-M4F
 PENDULUM_SHARE = 0.02  # of the period at 168 MHz on the Cortex-M4F
-BEGIN, END = "<!-- firmware-table:begin -->", "<!-- firmware-table:end -->"
+# The README's generated block (scripts/readme.py renders it too, and tests/test_readme.py checks it).
+BEGIN, END = "<!-- generated: firmware-table -->", "<!-- /generated -->"
 RAM_BYTES = 64 * 1024
 FLASH_BYTES = 256 * 1024
 

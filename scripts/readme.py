@@ -45,7 +45,7 @@ from typing import Any, Optional
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 
-MARKER = re.compile(r"<!-- generated: (?P<name>[\w.-]+) -->(?P<body>.*?)<!-- /generated -->", re.S)
+MARKER = re.compile(r"<!-- generated: (?P<name>\w[\w.-]*) -->(?P<body>.*?)<!-- /generated -->", re.S)
 FENCE = re.compile(r"^```(?P<lang>\w*)\n(?P<body>.*?)^```\n", re.S | re.M)
 
 BLOCKS: dict[str, Callable[[], str]] = {}
@@ -129,6 +129,23 @@ def robot_btp() -> str:
 
     riccati = paper.robot_controller().riccati
     return "({:.2f}, {:.2f})".format(*riccati[0][-1])
+
+
+# --- The firmware (the "Firmware" section): what ./scripts/firmware measured under QEMU -------------------------
+
+
+@block("firmware-table")
+def firmware_table() -> str:
+    """The firmware's table and sentences, rendered by ``firmware/report.py`` from ``firmware/measured.json``."""
+    import importlib.util
+    import json
+
+    spec = importlib.util.spec_from_file_location("firmware_report", ROOT / "firmware" / "report.py")
+    assert spec is not None and spec.loader is not None
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    measured = json.loads((ROOT / "firmware" / "measured.json").read_text(encoding="utf-8"))
+    return str(report.render(measured))
 
 
 # --- Rendering and checking -------------------------------------------------------------------------------------
