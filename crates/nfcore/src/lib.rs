@@ -11,6 +11,8 @@
 //!   (34)-(39) with projection.
 //! - [`builder`]: a design by named arguments, with the defaults of [`defaults`] (the same as Python's);
 //!   [`telemetry`]: an owned, `Copy` record of a step.
+//! - [`design_file`]: design and controller files (TOML, with the `design-file` feature) and their fixed-size form
+//!   for a firmware without a heap.
 //! - [`init`] (with `alloc`): initial credits by least squares (§6.2).
 //! - [`riccati`]: the Riccati design (35), the stabilising `P`; [`hinf`]: the smallest feasible attenuation
 //!   level γ*.
