@@ -1,5 +1,5 @@
-"""The Rust examples of nfcore against the Python binding: the README's controller, built with the builder's
-defaults in Rust and with the same values in Python, gives the same closed loop on the README's plant."""
+"""The Rust examples of nfcore against the Python binding: the README's controller, built with the defaults in
+Rust (the builder) and in Python (``neurofuzzy.Design``), gives the same closed loop on the README's plant."""
 
 from __future__ import annotations
 
@@ -31,10 +31,12 @@ DT, STEPS, WINDOW = 1e-3, 30_000, 5.0
 
 
 def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
-    """The README's controller and plant in Python, every default written out (the values of
-    ``neurofuzzy.defaults``), run by the loop of ``simulate``: control step, then RK4 with ``u`` held."""
+    """The README's controller and plant in Python, run by the loop of ``simulate`` (control step, then RK4 with
+    ``u`` held). Every setting the README leaves out takes Python's default (``neurofuzzy.defaults``, read from
+    nfcore); a variant overrides only the initial credits and the spreads' adaptation."""
     labels = [nf.Membership.lr(c, 0.4, 0.4, nf.Shape.type_iii(2.0)) for c in np.linspace(-0.8, 0.8, 5)]
-    controller = nf.Controller(
+    defaults = (initial_credit, adapt_spreads) == VARIANTS[0]
+    design = nf.Design(
         nf.GridRuleBase([0, 1], [labels, labels]),
         alpha=[[4.0, 4.0]],
         q=1.0,
@@ -46,12 +48,12 @@ def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
         bound_spreads=6.0,
         bound_credits=2.0,
         deadzone=0.001,
-        shape=nf.Shape.type_iii(2.0),
-        boundary_layer=0.05,
-        delta=0.1,
-        adapt_spreads=adapt_spreads,
-        omega=np.full((1, 1, 25), initial_credit),
+        adapt_spreads=None if defaults else adapt_spreads,  # None: the default
     )
+    parameters = nf.Parameters.initial(design)
+    if not defaults:
+        parameters = parameters.replace(omega=np.full((1, 1, 25), initial_credit))
+    controller = nf.Controller(design, parameters)
 
     def derivative(x: NDArray[np.float64], u: float) -> NDArray[np.float64]:
         return np.array([x[1], -3.0 * np.sin(x[0]) - 0.5 * x[1] + (1.5 + 0.5 * np.cos(x[0])) * u])
@@ -149,3 +151,23 @@ def test_readme_rust_code_is_the_example() -> None:
             continue
         assert line in example[position:], f"README line not in the example (in order): {line}"
         position = example.index(line, position) + 1
+
+
+def test_the_docs_quote_the_defaults_module() -> None:
+    """The defaults the README's Rust section and the crate docs list are the values of nfcore's defaults.rs."""
+    source = (ROOT / "crates" / "nfcore" / "src" / "defaults.rs").read_text(encoding="utf-8")
+    values = dict(re.findall(r"pub const (\w+): \w+ = ([^;]+);", source))
+    number = {name: f"{float(value):g}" for name, value in values.items() if name != "ADAPT_SPREADS"}
+    fragments = [
+        f"Q = {number['Q_SCALE']} I",
+        f"ρ = {number['RHO']}",
+        f"ε* = {number['BOUNDARY_LAYER']}",
+        f"δ = {number['DELTA']}",
+        f"b = {number['SHAPE_EXPONENT']}",
+        f"ω_ii = {number['INITIAL_CREDIT']}",
+        "not adapted" if values["ADAPT_SPREADS"] == "false" else "spreads adapted",
+    ]
+    crate_docs = (ROOT / "crates" / "nfcore" / "src" / "lib.rs").read_text(encoding="utf-8")
+    for text, where in ((rust_section(), "README.md"), (crate_docs, "nfcore's lib.rs")):
+        for fragment in fragments:
+            assert fragment in text, f"{where} does not say {fragment!r}"
