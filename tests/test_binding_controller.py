@@ -241,7 +241,20 @@ BAD_STEPS: list[tuple[str, type[Exception], str, Callable[[np.ndarray, np.ndarra
     ("bool-dt", TypeError, "`dt` must be a real number \\(float or int\\), got bool", lambda x, r: (x, r, True)),
     ("string-dt", TypeError, "`dt` must be a real number", lambda x, r: (x, r, "0.001")),
     ("bool-x", TypeError, "`x` must be a float or an array of floats, got list", lambda x, r: ([True] * 4, r, 1e-3)),
+    ("array-dt", TypeError, "`dt` must be a real number \\(float or int\\), got ndarray", lambda x, r: (x, r, np.ones(1) * 1e-3)),
+    ("numpy-bool-dt", TypeError, "`dt` must be a real number", lambda x, r: (x, r, np.bool_(True))),
 ]
+
+
+def test_numpy_scalars_are_numbers(rng: np.random.Generator) -> None:
+    c = make_case(rng, 1, 2, symmetric=False).controller
+    twin = copy.deepcopy(c)
+    x, ref = sample(rng, 1, 2)
+    expected = c.step(x, ref, 1e-3).u
+    for dt in (np.float64(1e-3), np.float32(1e-3), np.array(1e-3)):
+        again = copy.deepcopy(twin)
+        assert np.allclose(again.step(x, ref, dt).u, expected, rtol=1e-6)
+    assert nf.Shape.type_iii(np.int64(2)) == nf.Shape.type_iii(2.0)
 
 
 @pytest.mark.parametrize(("label", "error", "match", "make"), BAD_STEPS, ids=[b[0] for b in BAD_STEPS])

@@ -29,14 +29,17 @@ fn is_bool(x: &Bound<'_, PyAny>) -> bool {
     x.is_instance_of::<PyBool>() || matches!(type_name(x).as_str(), "bool" | "bool_")
 }
 
-/// A real-number argument: a Python `float` or `int` or a NumPy scalar; booleans, strings and arrays are
-/// refused with a `TypeError` naming the argument. NaN and infinity pass (the callers check them by name).
+/// A real-number argument: a Python `float` or `int`, a NumPy scalar or 0-d array; booleans, strings and arrays
+/// of one or more dimensions are refused with a `TypeError` naming the argument. NaN and infinity pass (the callers check them by name).
 pub(crate) fn real(x: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     if let Ok(value) = x.cast::<PyFloat>() {
         return Ok(value.value());
     }
     const NEEDED: &str = "a real number (float or int)";
-    if is_bool(x) || x.is_instance_of::<PyString>() || x.is_instance_of::<PyUntypedArray>() {
+    let array_not_scalar = x
+        .cast::<PyUntypedArray>()
+        .is_ok_and(|a| a.ndim() != 0 || !b"iuf".contains(&a.dtype().kind()));
+    if is_bool(x) || x.is_instance_of::<PyString>() || array_not_scalar {
         return Err(wrong_type(name, NEEDED, x));
     }
     x.extract::<f64>().map_err(|e| {
