@@ -34,7 +34,7 @@ def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
     """The README's controller and plant in Python, every default written out (the values of
     ``neurofuzzy.defaults``), run by the loop of ``simulate``: control step, then RK4 with ``u`` held."""
     labels = [nf.Membership.lr(c, 0.4, 0.4, nf.Shape.type_iii(2.0)) for c in np.linspace(-0.8, 0.8, 5)]
-    controller = nf.Controller(
+    design = nf.Design(
         nf.GridRuleBase([0, 1], [labels, labels]),
         alpha=[[4.0, 4.0]],
         q=1.0,
@@ -50,8 +50,8 @@ def python_rms(initial_credit: float, adapt_spreads: bool) -> float:
         boundary_layer=0.05,
         delta=0.1,
         adapt_spreads=adapt_spreads,
-        omega=np.full((1, 1, 25), initial_credit),
     )
+    controller = nf.Controller(design, nf.Parameters(np.zeros((1, 25)), np.zeros((1, 25)), np.full((1, 1, 25), initial_credit)))
 
     def derivative(x: NDArray[np.float64], u: float) -> NDArray[np.float64]:
         return np.array([x[1], -3.0 * np.sin(x[0]) - 0.5 * x[1] + (1.5 + 0.5 * np.cos(x[0])) * u])
