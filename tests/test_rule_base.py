@@ -140,3 +140,14 @@ def test_bad_input_raises_its_exception_naming_the_argument(
     assert callable(call)
     with pytest.raises(error, match=message):
         call()
+
+
+def test_plain_data_round_trips() -> None:
+    data = PENDULUM.to_dict()
+    assert data["inputs"] == PENDULUM.input_indices and len(data["labels"]) == PENDULUM.inputs
+    again = GridRuleBase.from_dict(data)
+    assert again.to_dict() == data and again.firing_strengths([0.1, -0.2]).tolist() == PENDULUM.firing_strengths([0.1, -0.2]).tolist()
+    with pytest.raises(DesignError, match="`rule_base.extra` is not a key"):
+        GridRuleBase.from_dict({**data, "extra": 1})
+    with pytest.raises(DesignError, match="`rule_base.labels\\[0\\]\\[0\\].kind`"):
+        GridRuleBase.from_dict({**data, "labels": [[{"kind": "triangle"}]] * 2})

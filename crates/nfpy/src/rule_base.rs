@@ -258,6 +258,50 @@ impl GridRuleBase {
         }
     }
 
+    /// The rule base as plain Python data, the ``[[rule_base]]`` table of a design file.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``inputs`` (list of int) and ``labels`` (one list per input of dicts: ``{"kind": "lr", "centre",
+    ///     "left", "right", "shape"}``, ``{"kind": "gaussian", "centre", "width"}``, or ``{"kind":
+    ///     "sigmoid_falling" | "sigmoid_rising", "centre", "slope"}``).
+    pub(crate) fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        dict.set_item("inputs", self.input_indices())?;
+        let labels = PyList::empty(py);
+        for k in 0..self.0.inputs() {
+            let set = PyList::empty(py);
+            for &l in self.0.labels(k).unwrap_or(&[]) {
+                set.append(label_to_dict(py, l)?)?;
+            }
+            labels.append(set)?;
+        }
+        dict.set_item("labels", labels)?;
+        Ok(dict)
+    }
+
+    /// The rule base :meth:`to_dict` wrote, validated as the constructor does.
+    ///
+    /// Parameters
+    /// ----------
+    /// mapping : dict
+    ///     Exactly the keys ``inputs`` and ``labels``.
+    ///
+    /// Returns
+    /// -------
+    /// GridRuleBase
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If a key is missing or unknown (the message names it), or a label is invalid.
+    #[classmethod]
+    #[pyo3(name = "from_dict")]
+    fn from_mapping(_cls: &Bound<'_, pyo3::types::PyType>, mapping: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::from_dict(mapping, "rule_base")
+    }
+
     fn __len__(&self) -> usize {
         self.0.rules()
     }
@@ -293,22 +337,6 @@ impl GridRuleBase {
     fn checked(inputs: &[usize], labels: &[Vec<membership::Membership<f64>>]) -> PyResult<Self> {
         let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
         from_core(Core::new(inputs, &views)).map(Self)
-    }
-
-    /// The rule base as plain data: `{"inputs": [...], "labels": [[label, ...], ...]}`.
-    pub(crate) fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = PyDict::new(py);
-        dict.set_item("inputs", self.input_indices())?;
-        let labels = PyList::empty(py);
-        for k in 0..self.0.inputs() {
-            let set = PyList::empty(py);
-            for &l in self.0.labels(k).unwrap_or(&[]) {
-                set.append(label_to_dict(py, l)?)?;
-            }
-            labels.append(set)?;
-        }
-        dict.set_item("labels", labels)?;
-        Ok(dict)
     }
 
     /// The rule base [`GridRuleBase::to_dict`] wrote; `name` is its path in messages.
