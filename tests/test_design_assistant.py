@@ -161,6 +161,28 @@ def test_a_trial_plant_decides_which_blocks_adapt_by_measurement() -> None:
         nf.design_for(dataclasses.replace(spec, trial_reference=None))
 
 
+def test_a_coupled_first_order_plant_with_a_non_symmetric_gain_gets_the_general_supervisor() -> None:
+    gain = np.array([[1.5, 0.4], [-0.3, 1.0]])
+
+    class Plant:
+        n_states, n_inputs, relative_degree = 2, 2, 1
+
+        def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+            return np.array([-x[0] ** 3 + 0.5 * x[1], np.sin(x[0])]) + gain @ u
+
+    reference = nf.Sinusoids([[nf.Sinusoid(0.5, 0.0, 1.0)], [nf.Sinusoid(0.0, 0.5, 0.7)]], order=1)
+    for known in ({"gain_singular_values": (0.5, 3.0)}, {"nominal_gain": gain}):
+        spec = nf.PlantSpec(subsystems=2, order=1, ranges=[[[-1.0, 1.0]], [[-1.0, 1.0]]], accuracy=0.01,
+                            bandwidth=3.0, drift_bound=2.0, **known)  # type: ignore[arg-type]
+        report = nf.design_for(spec)
+        assert report.data["supervisor"]["kind"] == "general" and not report.data["symmetric"]
+        singular = np.linalg.svd(gain, compute_uv=False).min() if "nominal_gain" in known else 0.5
+        assert report.data["supervisor"]["delta_singular"] == pytest.approx(0.5 * singular)
+        run = nf.simulate(Plant(), report.controller(), reference, 20.0, 1e-3, x0=np.zeros(2), progress=False)
+        rms, _ = design_examples.tail_errors(run)
+        assert np.all(rms < 0.06)
+
+
 def test_the_gain_must_be_known_in_some_form() -> None:
     with pytest.raises(DesignError, match="gain_eigenvalues"):
         nf.design_for(_spec(gain_eigenvalues=None))
