@@ -264,7 +264,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     argv : sequence of str, optional
         The arguments; default ``sys.argv[1:]``.
     """
-    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, a benchmark, and a one-inference demo."
+    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, the design assistant, a benchmark and a "
+    description += "one-inference demo."
     parser = argparse.ArgumentParser(prog="python -m neurofuzzy", description=description)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", help="one of these (default: inference)")
     commands.add_parser(
