@@ -1,10 +1,12 @@
-"""``python -m neurofuzzy bench``: the numpy twin reproduces Controller.step, and a quick run reports every
-measurement. No assertion is made on any time beyond its being positive."""
+"""The Python benchmark (``benches/python``): its numpy twin reproduces Controller.step (an independent oracle of
+the step), and ``python -m neurofuzzy bench --quick`` reports every measurement. No assertion is made on any time
+beyond its being positive."""
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -13,18 +15,24 @@ import numpy as np
 import pytest
 
 import neurofuzzy as nf
-from neurofuzzy import bench, paper
-from neurofuzzy.__main__ import main
+from neurofuzzy import paper
+from neurofuzzy.__main__ import find_benchmark, main
+
+ROOT = Path(__file__).resolve().parents[1]
+# The benchmark and its numpy twin are not in the installed package: they sit with the benches.
+sys.path.insert(0, str(ROOT / "benches" / "python"))
+import numpy_twin  # noqa: E402
+import pybench  # noqa: E402
 
 TOLERANCE = 1e-9
 
-SETUPS: dict[str, tuple[Callable[[], nf.Controller], Callable[[nf.Controller], bench.NumpyController], Any]] = {
-    "pendulum": (paper.pendulum_controller, bench.numpy_pendulum, paper.pendulum_plant()),
-    "robot": (paper.robot_controller, bench.numpy_robot, paper.robot_plant()),
+SETUPS: dict[str, tuple[Callable[[], nf.Controller], Callable[[nf.Controller], numpy_twin.NumpyController], Any]] = {
+    "pendulum": (paper.pendulum_controller, numpy_twin.numpy_pendulum, paper.pendulum_plant()),
+    "robot": (paper.robot_controller, numpy_twin.numpy_robot, paper.robot_plant()),
 }
 
 
-def assert_same_steps(controller: nf.Controller, twin: bench.NumpyController, plant: Any, steps: int) -> list[Any]:
+def assert_same_steps(controller: nf.Controller, twin: numpy_twin.NumpyController, plant: Any, steps: int) -> list[Any]:
     """Runs both on the closed loop (the plant driven by the Controller's u) and compares every step."""
     x = np.asarray(plant.initial_state(), dtype=np.float64)
     reports = []
@@ -38,9 +46,9 @@ def assert_same_steps(controller: nf.Controller, twin: bench.NumpyController, pl
         assert theirs.lyapunov == pytest.approx(ours.lyapunov, rel=TOLERANCE, abs=TOLERANCE)
         assert (theirs.in_deadzone, theirs.adapted) == (ours.in_deadzone, ours.adapted)
         assert (theirs.projected, theirs.supervised) == (ours.projected, ours.supervised)
-        expected, got = controller.parameters(), twin.parameters()
+        expected, got = controller.parameters, twin.parameters()
         for key in ("theta_c", "theta_a", "omega"):
-            np.testing.assert_allclose(got[key], expected[key], rtol=TOLERANCE, atol=TOLERANCE, err_msg=f"{key}, {k}")
+            np.testing.assert_allclose(got[key], getattr(expected, key), rtol=TOLERANCE, atol=TOLERANCE, err_msg=f"{key}, {k}")
         reports.append(ours)
         x = plant.step(t, x, ours.u, paper.DT)
     return reports
@@ -56,7 +64,7 @@ def test_numpy_step_reproduces_the_controller(name: str) -> None:
     x = np.asarray(plant.initial_state(), dtype=np.float64)
     ref = np.asarray(plant.reference(0.0), dtype=np.float64)
     np.testing.assert_allclose(twin(controller).evaluate(x, ref), controller.evaluate(x, ref), rtol=1e-12, atol=1e-12)
-    assert np.max(np.abs(controller.parameters()["theta_c"] - make().parameters()["theta_c"])) > 1e-6
+    assert np.max(np.abs(controller.parameters.theta_c - make().parameters.theta_c)) > 1e-6
 
 
 @pytest.mark.parametrize("name", SETUPS)
@@ -65,21 +73,21 @@ def test_numpy_step_reproduces_the_supervisor_and_projection(name: str) -> None:
     bound, moving outward, are projected."""
     make, twin, plant = SETUPS[name]
     controller = make()
-    params = controller.parameters()
-    omega = params["omega"]
-    for i in range(controller.n):
+    params = controller.parameters
+    omega = params.omega
+    for i in range(controller.subsystems):
         omega[i, i] = -2.0
     x = np.asarray(plant.initial_state(), dtype=np.float64)
     ref = np.asarray(plant.reference(0.0), dtype=np.float64)
     probe = make()
-    probe.set_parameters(omega=omega)
+    probe.set_parameters(params.replace(omega=omega))
     first = probe.step(x, ref, paper.DT)
     # theta_c at +-(M + eps*/2) on the side its rate pushes it: outward, inside the boundary layer.
     bound = 15.0 if name == "pendulum" else 100.0
-    a = np.array([probe.strengths(i) for i in range(controller.n)])
+    a = np.array([probe.strengths(i) for i in range(controller.subsystems)])
     outward = -np.sign(a * first.sigma[:, np.newaxis])
     theta_c = np.where(outward == 0, 0.0, outward * (bound + 0.025))
-    controller.set_parameters(theta_c=theta_c, omega=omega)
+    controller.set_parameters(params.replace(theta_c=theta_c, omega=omega))
     reports = assert_same_steps(controller, twin(controller), plant, 5)
     assert reports[0].supervised and reports[0].projected > 0
 
@@ -99,8 +107,8 @@ def test_numpy_step_inside_the_deadzone_changes_nothing() -> None:
 
 
 def test_measure_reports_positive_times_and_quartiles() -> None:
-    settings = bench.Settings(repeats=5, batch_s=1e-4)
-    result = bench.measure(lambda: math.sqrt(2.0), "sqrt", settings)
+    settings = pybench.Settings(repeats=5, batch_s=1e-4)
+    result = pybench.measure(lambda: math.sqrt(2.0), "sqrt", settings)
     assert result["repeats"] == 5 and result["number"] >= 1
     assert 0 < result["min_s"] <= result["q1_s"] <= result["median_s"] <= result["q3_s"] <= result["max_s"]
     assert result["iqr_s"] == pytest.approx(result["q3_s"] - result["q1_s"])
@@ -126,7 +134,11 @@ REQUIRED = [
 FIELDS = {"what", "median_s", "q1_s", "q3_s", "iqr_s", "min_s", "max_s", "repeats", "number"}
 
 
-def test_quick_bench_writes_every_measurement(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_quick_bench_writes_every_measurement(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The command finds the benchmark from any folder of the checkout.
+    monkeypatch.chdir(ROOT / "tests")
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--out", str(out)]) == 0
     report = json.loads(out.read_text())
@@ -157,3 +169,22 @@ def test_quick_bench_writes_every_measurement(tmp_path: Path, capsys: pytest.Cap
         assert checks["inference.simpful.max_abs_difference"] < 1e-9
     printed = capsys.readouterr().out
     assert "ratio of medians" in printed and f"wrote {out}" in printed
+    # A quick run says that its times are not for comparison, in the table too.
+    assert pybench.QUICK_NOTE in printed and pybench.QUICK_NOTE in pybench.format_report(report)
+
+
+def test_bench_outside_a_checkout_says_where_the_benchmark_is(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert find_benchmark() is None
+    assert main(["bench", "--quick"]) == 2
+    message = capsys.readouterr().err
+    assert "benches/python/pybench.py" in message and "checkout" in message
+    assert find_benchmark(ROOT / "crates") == ROOT / "benches" / "python" / "pybench.py"
+
+
+def test_the_package_holds_no_benchmark() -> None:
+    import importlib.util
+
+    assert importlib.util.find_spec("neurofuzzy.bench") is None

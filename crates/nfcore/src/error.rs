@@ -78,6 +78,8 @@ pub enum Error {
         /// The largest relative residual accepted.
         tolerance: f64,
     },
+    /// A required argument of a builder was never set (it has no default).
+    Missing(&'static str),
 }
 
 impl fmt::Display for Error {
@@ -124,6 +126,7 @@ impl fmt::Display for Error {
                 "`{name}` of subsystem {subsystem} does not solve its equation: relative residual {residual:e} > \
                  {tolerance:e} (pass the solved matrix, or leave it out to have it solved)"
             ),
+            Error::Missing(name) => write!(f, "`{name}` is required (it has no default)"),
         }
     }
 }

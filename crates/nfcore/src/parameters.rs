@@ -58,10 +58,12 @@ where
         let m: M = dim("rules", rules)?;
         crate::limits::at_most("subsystems n", subsystems, crate::limits::MAX_SUBSYSTEMS)?;
         crate::limits::at_most("rules m", rules, crate::limits::MAX_RULES)?;
-        // Within the ceilings these products cannot overflow.
-        same_size("theta_c", rules * subsystems, theta_c.len())?;
-        same_size("theta_a", rules * subsystems, theta_a.len())?;
-        same_size("omega", rules * subsystems * subsystems, omega.len())?;
+        let ceiling = crate::limits::MAX_PARAMETERS;
+        let per_block = crate::limits::product("parameters (rules * subsystems)", &[rules, subsystems], ceiling)?;
+        let credits = crate::limits::product("omega (rules * subsystems^2)", &[per_block, subsystems], ceiling)?;
+        same_size("theta_c", per_block, theta_c.len())?;
+        same_size("theta_a", per_block, theta_a.len())?;
+        same_size("omega", credits, omega.len())?;
         all_finite("theta_c", theta_c)?;
         all_finite("theta_a", theta_a)?;
         all_finite("omega", omega)?;
