@@ -537,9 +537,9 @@ def test_sizes_are_checked_before_allocating() -> None:
         nf.Design(big, np.tile([[2.0, 3.0]], (64, 1)), **design_kwargs())
 
 
-def test_a_radial_controller_that_left_the_box_restores() -> None:
-    """The radial projection (36)-(37) does not clamp: large gains carry the parameters out of the box, and that
-    state, though set_parameters would refuse it from a user, must pickle, copy and resume."""
+def test_a_radial_controller_driven_against_the_box_restores() -> None:
+    """Large gains drive the radial projection (36)-(37) against the box; its steps are clamped to M + eps*, so the
+    state stays in the box and must pickle, copy and resume."""
     labels = [nf.Membership.gaussian(c, 1.0) for c in (-1.0, 1.0)]
     d = nf.Design(
         nf.GridRuleBase([0, 1], [labels, labels]),
@@ -558,7 +558,7 @@ def test_a_radial_controller_that_left_the_box_restores() -> None:
     rng = np.random.default_rng(0)
     for _ in range(300):
         c.step(rng.uniform(-1.0, 1.0, 2), np.zeros((1, 3)), 1e-2)
-    assert np.abs(c.parameters.theta_c).max() > 1.05  # outside M + eps*
+    assert 1.0 < np.abs(c.parameters.theta_c).max() <= 1.05  # at the box, inside M + eps*
     for clone in CLONES.values():
         twin = clone(c)
         assert twin.parameters == c.parameters and np.array_equal(twin.strengths(0), c.strengths(0))

@@ -13,7 +13,7 @@
 
 use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
 
-use crate::adaptation::{self, Projection, Signals};
+use crate::adaptation::{self, Signals};
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
@@ -214,8 +214,7 @@ where
     ///
     /// # Errors
     /// [`Error::Dimension`] for a size other than the design's, [`Error::NonFinite`] for NaN or infinity,
-    /// [`Error::OutOfRange`] for a component outside M widened by ε* (component-wise projection only),
-    /// [`Error::Inconsistent`] for credits that
+    /// [`Error::OutOfRange`] for a component outside M widened by ε*, [`Error::Inconsistent`] for credits that
     /// are not symmetric in the symmetric variant. On error nothing changes.
     pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
         let d = &self.design;
@@ -224,14 +223,11 @@ where
         all_finite("theta_c", parameters.theta_c.iter())?;
         all_finite("theta_a", parameters.theta_a.iter())?;
         all_finite("omega", parameters.omega.iter())?;
-        // The radial projection (36)-(37) does not clamp, so its steps can leave the box: a restore must accept
-        // every state they reach.
-        if d.projection == Projection::Componentwise {
-            let b = d.bounds;
-            within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
-            within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
-            within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
-        }
+        // Every step of either projection ends in the widened box, so every state a controller reaches restores.
+        let b = d.bounds;
+        within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
+        within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
+        within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
         if d.symmetric && !parameters.credits_symmetric() {
             return Err(Error::Inconsistent(
                 "the symmetric variant (39) needs omega_ij = omega_ji exactly",

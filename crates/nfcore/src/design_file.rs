@@ -766,6 +766,11 @@ mod file {
         deadzone: u64,
         supervisor_interventions: u64,
         projections: u64,
+        /// Counted only with input limits or missing measurements (`nfcore::StepOptions`); absent means 0.
+        #[serde(default)]
+        saturated: u64,
+        #[serde(default)]
+        missing: u64,
     }
 
     /// A design file, read and validated: a design, and for a controller file the learned parameters, whether
@@ -1027,6 +1032,8 @@ mod file {
                             deadzone: c.deadzone,
                             supervisor_interventions: c.supervisor_interventions,
                             projections: c.projections,
+                            saturated: c.saturated,
+                            missing: c.missing,
                         },
                     })
                 }
@@ -1348,10 +1355,17 @@ mod file {
                 let c = learned.counters;
                 writeln!(out, "\n[state]")?;
                 writeln!(out, "frozen = {}", learned.frozen)?;
+                // The counters of the step options only when they counted something, so that files of controllers
+                // that never used them stay as they were.
+                let extensions = if c.saturated > 0 || c.missing > 0 {
+                    format!(", saturated = {}, missing = {}", c.saturated, c.missing)
+                } else {
+                    String::new()
+                };
                 writeln!(
                     out,
                     "counters = {{ steps = {}, adaptations = {}, deadzone = {}, supervisor_interventions = {}, \
-                     projections = {} }}",
+                     projections = {}{extensions} }}",
                     c.steps, c.adaptations, c.deadzone, c.supervisor_interventions, c.projections
                 )?;
             }
@@ -1419,7 +1433,7 @@ mod file {
                  nfcore::Projection::{projection:?}, symmetric: {sym}, adapt_spreads: {asp} }},\n\
                  theta_c: {tc},\ntheta_a: {ta},\nomega: {om},\nfrozen: {frozen},\n\
                  counters: nfcore::Counters {{ steps: {cs}, adaptations: {ca}, deadzone: {cd}, \
-                 supervisor_interventions: {ci}, projections: {cp} }},\n}};\n",
+                 supervisor_interventions: {ci}, projections: {cp}, saturated: {cx}, missing: {cm} }},\n}};\n",
                 shape = shape_rust(self.shape),
                 alpha = list(&self.alpha, |row| array(row)),
                 riccati = list(&self.riccati, |pm| list(pm, |row| array(row))),
@@ -1443,6 +1457,8 @@ mod file {
                 cd = c.deadzone,
                 ci = c.supervisor_interventions,
                 cp = c.projections,
+                cx = c.saturated,
+                cm = c.missing,
             ))
         }
     }
@@ -1640,6 +1656,7 @@ mod tests {
             deadzone: 2,
             supervisor_interventions: 1,
             projections: 3,
+            ..Counters::default()
         });
         c
     }
