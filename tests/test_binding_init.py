@@ -95,9 +95,11 @@ def test_ridge_trades_residual_for_norm_and_arguments_are_checked() -> None:
 def test_overflowing_and_oversized_fits_are_refused() -> None:
     d = robot_design()
     states, g0 = samples()
-    # Residuals of 1e300 square to infinity: the fit must say so instead of returning NaN credits.
-    with pytest.raises(nf.NonFiniteError, match="`g0` is too large"):
-        nf.fit_credits(d, states, g0 * 1e300)
+    # A G0 of 1e300 is out of reach of credits bounded by 2: the fit says so with finite numbers (every credit
+    # clipped, a residual of the size of G0) instead of returning NaN credits.
+    huge = nf.fit_credits(d, states, g0 * 1e300)
+    assert np.isfinite(huge["omega"]).all() and np.abs(huge["omega"]).max() <= 2.0
+    assert huge["clipped"] > 0 and (np.abs(huge["omega"]) == 2.0).all() and 1e298 < huge["max_residual"] < np.inf
     with pytest.raises(nf.DimensionError, match="K \\* rules <= 16777216"):
         nf.fit_credits(d, np.zeros((70_000, 4)), np.zeros((70_000, 2, 2)))
     # 4096 points over 4096 rules: within the entries, but an SVD of some 7e10 operations.
