@@ -323,7 +323,7 @@ where
     ///
     /// # Errors
     /// [`Error::Missing`] naming the first required argument not given; the errors of the Riccati design
-    /// ([`Error::Infeasible`] with γ*, [`Error::NotHurwitz`] for an α whose error dynamics are unstable) and
+    /// ([`Error::Infeasible`] with γ*, [`Error::NotHurwitzRoot`] for an α whose error dynamics are unstable) and
     /// of [`Design::new`].
     pub fn build(self) -> Result<Design<T, N, P, K, L, M>> {
         let gains = match self.gains {
@@ -354,8 +354,16 @@ where
                 // P_i from A_i, the companion matrix of α_i, and Q_i (35).
                 let mut solutions = self.q.clone();
                 let b = riccati::input_vector(self.alpha.shape_generic().0);
-                for ((p, q), alpha) in solutions.iter_mut().zip(self.q.iter()).zip(self.alpha.column_iter()) {
-                    *p = riccati::solve(&riccati::companion(&alpha.into_owned())?, &b, q, self.rho)?.p;
+                for (i, ((p, q), alpha)) in solutions
+                    .iter_mut()
+                    .zip(self.q.iter())
+                    .zip(self.alpha.column_iter())
+                    .enumerate()
+                {
+                    // Stable error dynamics first, so that an unstable α is reported as `alpha` with its root.
+                    let alpha = alpha.into_owned();
+                    crate::hurwitz::check_hurwitz(&alpha, i)?;
+                    *p = riccati::solve(&riccati::companion(&alpha)?, &b, q, self.rho)?.p;
                 }
                 solutions
             }

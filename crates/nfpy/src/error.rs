@@ -44,12 +44,16 @@ pub(crate) enum Class {
 /// Which exception class `error` is raised as.
 pub(crate) fn class_of(error: &Error) -> Class {
     match error {
-        Error::NonPositive(_) | Error::OutOfRange { .. } | Error::NotHurwitz(_) | Error::Inconsistent(_) => {
-            Class::Design
-        }
+        Error::NonPositive(_)
+        | Error::OutOfRange { .. }
+        | Error::NotHurwitz(_)
+        | Error::NotHurwitzRoot { .. }
+        | Error::Residual { .. }
+        | Error::Inconsistent(_) => Class::Design,
         Error::Infeasible { .. } => Class::InfeasibleDesign,
         Error::Dimension { .. } => Class::Dimension,
-        Error::NonFinite(_) => Class::NonFinite,
+        // A finite input that overflows in the arithmetic is reported with the non-finite inputs.
+        Error::NonFinite(_) | Error::Overflow(_) => Class::NonFinite,
         Error::Singular(_) => Class::Singular,
         Error::NoConvergence(_) => Class::Convergence,
         Error::NoRuleFired => Class::NoRuleFired,
