@@ -6,7 +6,9 @@ mod common;
 
 use common::{Rng, dyn_design, settings, uniform_parameters};
 use nalgebra::{DMatrix, DVector, Dyn};
-use nfcore::{Controller, Error, Hold, Projection, Reference, Saturation, StepOptions};
+use nfcore::{
+    Controller, Design, Error, GridRuleBase, Hold, Membership, Projection, Reference, Saturation, Shape, StepOptions,
+};
 use proptest::prelude::*;
 
 type DynController = Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
@@ -367,4 +369,85 @@ fn the_cascade_view_changes_nothing() {
     let before = snapshot(&ctrl);
     ctrl.cascade(&DMatrix::from_element(2, 2, -0.7), &r).unwrap();
     assert_eq!(bits(&snapshot(&ctrl)), bits(&before));
+}
+
+/// The pendulum-sized controller in f32, built as a user would with the builder.
+fn single_precision(projection: Projection) -> Controller<f32, Dyn, Dyn, Dyn, Dyn, Dyn> {
+    let shape = Shape::TypeIII { b: 2.0_f32 };
+    let labels: Vec<Membership<f32>> = [-1.0_f32, -0.5, 0.0, 0.5, 1.0]
+        .iter()
+        .map(|&c| Membership::lr(c, 0.5, 0.5, shape).unwrap())
+        .collect();
+    let rule_base = GridRuleBase::new(&[0, 1], &[&labels[..], &labels[..]]).unwrap();
+    Design::builder(rule_base, DMatrix::from_column_slice(2, 1, &[10.0_f32, 100.0]))
+        .gain_centres(50.0)
+        .gain_spreads(10.0)
+        .gain_credits(1.0)
+        .bound_centres(15.0)
+        .bound_spreads(6.0)
+        .bound_credits(2.0)
+        .deadzone(0.0)
+        .projection(projection)
+        .adapt_spreads(true)
+        .controller()
+        .unwrap()
+}
+
+/// A finite f32 anywhere in its range.
+fn wide32() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        Just(0.0_f32),
+        Just(f32::MAX),
+        Just(-f32::MAX),
+        Just(1e-45_f32),
+        (-149.0f32..127.9, any::<bool>()).prop_map(|(e, negative)| {
+            let v = 2f32.powf(e);
+            if negative { -v } else { v }
+        }),
+        -3.0f32..3.0,
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// In f32 the range ends at 3.4e38, so overflow comes early: the same contract as in f64.
+    #[test]
+    fn the_f32_step_is_total_and_atomic_over_the_whole_range(
+        values in proptest::collection::vec(wide32(), 30 * 5),
+        radial in any::<bool>(),
+    ) {
+        let projection = if radial { Projection::Radial } else { Projection::Componentwise };
+        let mut ctrl = single_precision(projection);
+        let b = ctrl.design().settings().bounds;
+        let mut ok = 0;
+        for (k, chunk) in values.chunks_exact(5).enumerate() {
+            // Every other step ordinary, so that the wide ones meet adapted parameters.
+            let ordinary: Vec<f32> = chunk.iter().map(|v| v.clamp(-2.0, 2.0)).collect();
+            let chunk = if k % 2 == 0 { &ordinary[..] } else { chunk };
+            let x = DMatrix::from_column_slice(2, 1, &chunk[0..2]);
+            let r = Reference {
+                trajectory: DMatrix::from_column_slice(2, 1, &chunk[2..4]),
+                feedforward: DVector::from_element(1, chunk[4]),
+            };
+            let (before, counters, control) = (ctrl.parameters().clone(), ctrl.counters(), ctrl.control().clone());
+            match ctrl.step(&x, &r, 1e-3) {
+                Ok(report) => {
+                    ok += 1;
+                    prop_assert!(report.u.iter().chain(report.sigma.iter()).all(|v| v.is_finite()));
+                    prop_assert!(report.lyapunov.is_finite());
+                    let p = ctrl.parameters();
+                    prop_assert!(p.theta_c.iter().all(|v| v.abs() <= b.centres + b.boundary_layer));
+                    prop_assert!(p.theta_a.iter().all(|v| v.abs() <= b.spreads + b.boundary_layer));
+                    prop_assert!(p.omega.iter().all(|v| v.abs() <= b.credits + b.boundary_layer));
+                }
+                Err(_) => {
+                    prop_assert_eq!(ctrl.parameters(), &before);
+                    prop_assert_eq!(ctrl.counters(), counters);
+                    prop_assert_eq!(ctrl.control(), &control);
+                }
+            }
+        }
+        prop_assert!(ok >= 15, "{ok} steps succeeded");
+    }
 }
