@@ -208,8 +208,10 @@ mod estimate;
 pub mod fsrca;
 pub mod grid;
 pub mod hinf;
+pub mod hurwitz;
 #[cfg(feature = "alloc")]
 pub mod init;
+pub mod limits;
 mod linalg;
 mod lyapunov;
 pub mod membership;
@@ -217,6 +219,7 @@ pub mod parameters;
 pub mod real;
 pub mod riccati;
 pub mod rule_base;
+pub mod step_options;
 pub mod supervisor;
 pub mod telemetry;
 
@@ -234,5 +237,6 @@ pub use membership::{LrSet, Membership, Shape};
 pub use parameters::Parameters;
 pub use real::Real;
 pub use rule_base::GridRuleBase;
+pub use step_options::{Hold, Saturation, StepOptions};
 pub use supervisor::{Intervention, Supervisor};
 pub use telemetry::Telemetry;

@@ -716,6 +716,7 @@ impl Controller {
             deadzone: values[2],
             supervisor_interventions: values[3],
             projections: values[4],
+            ..Counters::default()
         };
         let frozen = flag(&keys.get("frozen")?, "state.frozen")?;
         let (x, reference) = (keys.get("x")?, keys.get("reference")?);
