@@ -40,13 +40,16 @@ where
     pub feedforward: OVector<T, N>,
 }
 
-/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing).
+/// What one step did, for telemetry and plots (borrowing the controller's buffers, so it costs nothing; with
+/// fixed sizes [`StepReport::telemetry`] copies it into an owned [`crate::Telemetry`]).
 #[derive(Debug)]
-pub struct StepReport<'a, T, N>
+pub struct StepReport<'a, T, N, P>
 where
     T: Real,
     N: Dim,
-    DefaultAllocator: nalgebra::allocator::Allocator<N>,
+    P: Dim,
+    DefaultAllocator:
+        nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<N, N> + nalgebra::allocator::Allocator<P, N>,
 {
     /// The control `u` of (32), to apply until the next step.
     pub u: &'a OVector<T, N>,
@@ -65,8 +68,17 @@ where
     /// How many inputs were at their limit (see [`StepOptions::input_limits`]); 0 without limits.
     pub saturated: usize,
     /// Whether the step had a measurement; `false` for a held control ([`Controller::missing_step`]), whose
-    /// `sigma` and `lyapunov` are those of the last measured step.
+    /// `sigma` and `lyapunov` are those of the last measured step and `error`, `f_hat`, `g_hat`, `r` those of the
+    /// last computation.
     pub measured: bool,
+    /// The tracking error: column `i` is `e_i = x_i − (y_id, …, y_id^(p−1))`.
+    pub error: &'a OMatrix<T, P, N>,
+    /// `f̂_i`, the estimate of `f_i` (25), (27).
+    pub f_hat: &'a OVector<T, N>,
+    /// `Ĝ` after the supervisor, the matrix (32) was solved with.
+    pub g_hat: &'a OMatrix<T, N, N>,
+    /// `r_i = y_id^(p) − α_i · e_i` (24).
+    pub r: &'a OVector<T, N>,
 }
 
 /// Running totals since construction or the last [`Controller::reset_counters`].
@@ -135,6 +147,10 @@ where
     /// 1 for an input at its limit, else 0.
     saturated: OVector<T, N>,
     radial: OVector<T, N>,
+    /// For the step's report: f̂, r and Ĝ after the supervisor (`g_hat` is factorised in place by the solve).
+    f_hat: OVector<T, N>,
+    r: OVector<T, N>,
+    g_supervised: OMatrix<T, N, N>,
 }
 
 impl<T, N, P, K, L, M> Controller<T, N, P, K, L, M>
@@ -179,6 +195,9 @@ where
             u: OVector::zeros_generic(n, nalgebra::U1),
             sigma: OVector::zeros_generic(n, nalgebra::U1),
             radial: OVector::zeros_generic(n, nalgebra::U1),
+            f_hat: OVector::zeros_generic(n, nalgebra::U1),
+            r: OVector::zeros_generic(n, nalgebra::U1),
+            g_supervised: OMatrix::zeros_generic(n, n),
             design,
         };
         controller.set_parameters(parameters)?;
@@ -208,6 +227,7 @@ where
         all_finite("theta_c", parameters.theta_c.iter())?;
         all_finite("theta_a", parameters.theta_a.iter())?;
         all_finite("omega", parameters.omega.iter())?;
+        // Every step of either projection ends in the widened box, so every state a controller reaches restores.
         let b = d.bounds;
         within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
         within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
@@ -321,7 +341,7 @@ where
         x: &OMatrix<T, P, N>,
         reference: &Reference<T, P, N>,
         dt: T,
-    ) -> Result<StepReport<'_, T, N>> {
+    ) -> Result<StepReport<'_, T, N, P>> {
         self.step_with(x, reference, dt, &StepOptions::default())
     }
 
@@ -338,7 +358,7 @@ where
         reference: &Reference<T, P, N>,
         dt: T,
         options: &StepOptions<'_, T, N>,
-    ) -> Result<StepReport<'_, T, N>> {
+    ) -> Result<StepReport<'_, T, N, P>> {
         if let Some(limits) = options.input_limits {
             check_limits(limits.as_slice(), self.design.subsystems())?;
         }
@@ -444,13 +464,17 @@ where
             lyapunov,
             saturated,
             measured: true,
+            error: &self.error,
+            f_hat: &self.f_hat,
+            g_hat: &self.g_supervised,
+            r: &self.r,
         })
     }
 
     /// A control period without a measurement (a sensor dropout): the control is held by `hold`, nothing adapts,
     /// and the period is counted in [`Counters::missing`] (and [`Counters::steps`]). The next measured step
     /// resumes from the parameters as they were. Never fails.
-    pub fn missing_step(&mut self, hold: Hold) -> StepReport<'_, T, N> {
+    pub fn missing_step(&mut self, hold: Hold) -> StepReport<'_, T, N, P> {
         if hold == Hold::Zero {
             self.u.fill(T::zero());
         }
@@ -469,6 +493,10 @@ where
             lyapunov: self.lyapunov,
             saturated: 0,
             measured: false,
+            error: &self.error,
+            f_hat: &self.f_hat,
+            g_hat: &self.g_supervised,
+            r: &self.r,
         }
     }
 
@@ -592,6 +620,12 @@ where
                 }));
             }
             self.rhs[i] = rhs;
+            if let Some(slot) = self.f_hat.get_mut(i) {
+                *slot = f_hat;
+            }
+            if let Some(slot) = self.r.get_mut(i) {
+                *slot = r;
+            }
             for j in 0..n {
                 if d.symmetric && j < i {
                     self.g_hat[(i, j)] = self.g_hat[(j, i)];
@@ -613,6 +647,7 @@ where
                 coupling_scale: T::one(),
             }
         };
+        self.g_supervised.copy_from(&self.g_hat);
         self.next_u.copy_from(&self.rhs);
         if !solve_in_place(&mut self.g_hat, &mut self.next_u) {
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));

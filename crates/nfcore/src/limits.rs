@@ -8,13 +8,13 @@
 use crate::error::{Error, Result};
 
 /// The largest relative degree `p` (order of the error dynamics, size of each `P_i`).
-pub const MAX_ORDER: usize = 32;
+pub const MAX_ORDER: usize = 64;
 
 /// The largest number of subsystems `n`.
 pub const MAX_SUBSYSTEMS: usize = 64;
 
-/// The largest number of rules `m` of a grid rule base (e.g. 16 inputs with 2 labels, or 4 with 16).
-pub const MAX_RULES: usize = 1 << 16;
+/// The largest number of rules `m` of a grid rule base (e.g. 20 inputs with 2 labels, or 5 with 16).
+pub const MAX_RULES: usize = 1 << 20;
 
 /// The largest number of learned parameters `m · (2n + n²)` of a controller (128 MiB in `f64`).
 pub const MAX_PARAMETERS: usize = 1 << 24;
@@ -93,7 +93,7 @@ mod tests {
             Err(Error::OutOfRange { name: "order p", .. })
         ));
         assert!(matches!(
-            check_controller(64, 2, 1 << 16),
+            check_controller(64, 2, 1 << 20),
             Err(Error::OutOfRange {
                 name: "parameters m (2n + n^2)",
                 ..

@@ -28,8 +28,9 @@ fn sizes_beyond_the_ceilings_are_rejected_before_allocating() {
         }
         other => panic!("{other:?}"),
     }
-    // 16 inputs with 2 labels is the ceiling itself.
-    assert!(GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&inputs[..16], &sets[..16]).is_ok());
+    // 20 inputs with 2 labels is the ceiling itself.
+    assert!(GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&inputs[..20], &sets[..20]).is_ok());
+    assert!(GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&inputs[..21], &sets[..21]).is_err());
 
     // The order of the error dynamics.
     assert!(matches!(

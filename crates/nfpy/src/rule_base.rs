@@ -7,9 +7,11 @@ use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::convert::{self, as_array};
+use crate::convert::{self, as_array, items};
 use crate::error::{self, from_core};
-use crate::membership::{Label, Membership};
+use crate::limits::{self, MAX_BATCH_ENTRIES};
+use crate::membership::{Membership, label, label_from_dict, label_to_dict};
+use pyo3::types::{PyDict, PyList};
 
 type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
 
@@ -28,7 +30,10 @@ type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
 /// DimensionError
 ///     If ``inputs`` and ``labels`` differ in length.
 /// DesignError
-///     If there is no input, an input has no labels or an index is negative.
+///     If there is no input, an input has no labels, an index is negative or the grid has more than
+///     ``2**20`` rules.
+/// TypeError
+///     If an index is not an int or a label not a Membership or LrSet (the message names it).
 ///
 /// Notes
 /// -----
@@ -51,18 +56,30 @@ pub struct GridRuleBase(pub(crate) Core);
 #[pymethods]
 impl GridRuleBase {
     #[new]
-    fn new(inputs: Vec<i64>, labels: Vec<Vec<Label>>) -> PyResult<Self> {
-        let inputs = inputs
-            .into_iter()
+    fn new(inputs: &Bound<'_, PyAny>, labels: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let inputs = items(inputs, "inputs", "a list of int state indices")?
+            .iter()
             .enumerate()
-            .map(|(k, index)| convert::index("inputs", k, index))
+            .map(|(k, index)| convert::integer(index, &format!("inputs[{k}]"), 0, usize::MAX))
             .collect::<PyResult<Vec<usize>>>()?;
-        let labels: Vec<Vec<membership::Membership<f64>>> = labels
-            .into_iter()
-            .map(|set| set.into_iter().map(Into::into).collect())
-            .collect();
-        let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
-        from_core(Core::new(&inputs, &views)).map(Self)
+        let sets = items(labels, "labels", "a list of lists of Membership")?;
+        let lists = sets
+            .iter()
+            .enumerate()
+            .map(|(k, set)| items(set, &format!("labels[{k}]"), "a list of Membership"))
+            .collect::<PyResult<Vec<_>>>()?;
+        limits::rules(lists.iter().map(Vec::len))?;
+        let labels: Vec<Vec<membership::Membership<f64>>> = lists
+            .iter()
+            .enumerate()
+            .map(|(k, set)| {
+                set.iter()
+                    .enumerate()
+                    .map(|(l, x)| label(x, &format!("labels[{k}][{l}]")))
+                    .collect()
+            })
+            .collect::<PyResult<_>>()?;
+        Self::checked(&inputs, &labels)
     }
 
     /// The number of rules ``m``.
@@ -110,12 +127,18 @@ impl GridRuleBase {
     /// ------
     /// IndexError
     ///     If ``k`` is out of range.
-    fn labels(&self, k: i64) -> PyResult<Vec<Membership>> {
-        let labels = usize::try_from(k)
-            .ok()
-            .and_then(|k| self.0.labels(k))
-            .ok_or_else(|| error::index("k", k, self.0.inputs()))?;
-        Ok(labels.iter().copied().map(Membership).collect())
+    /// TypeError
+    ///     If ``k`` is not an int.
+    fn labels(&self, k: &Bound<'_, PyAny>) -> PyResult<Vec<Membership>> {
+        let k = convert::index_in(k, "k", self.0.inputs())?;
+        Ok(self
+            .0
+            .labels(k)
+            .unwrap_or(&[])
+            .iter()
+            .copied()
+            .map(Membership)
+            .collect())
     }
 
     /// The label of every input in rule ``rule``.
@@ -134,12 +157,14 @@ impl GridRuleBase {
     /// ------
     /// IndexError
     ///     If ``rule`` is out of range.
-    fn rule_labels<'py>(&self, py: Python<'py>, rule: i64) -> PyResult<Bound<'py, PyTuple>> {
+    /// TypeError
+    ///     If ``rule`` is not an int.
+    fn rule_labels<'py>(&self, py: Python<'py>, rule: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+        let rule = convert::index_in(rule, "rule", self.0.rules())?;
         let mut labels = vec![0; self.0.inputs()];
-        usize::try_from(rule)
-            .ok()
-            .and_then(|rule| self.0.rule_labels(rule, &mut labels))
-            .ok_or_else(|| error::index("rule", rule, self.0.rules()))?;
+        self.0
+            .rule_labels(rule, &mut labels)
+            .ok_or_else(|| error::index("rule", rule as i64, self.0.rules()))?;
         PyTuple::new(py, labels)
     }
 
@@ -161,7 +186,8 @@ impl GridRuleBase {
     ///     If ``labels`` does not have one entry per input.
     /// IndexError
     ///     If a label is out of range.
-    fn rule_index(&self, labels: Vec<i64>) -> PyResult<usize> {
+    fn rule_index(&self, labels: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let labels = items(labels, "labels", "a list of int")?;
         if labels.len() != self.0.inputs() {
             return Err(error::dimension(
                 "labels",
@@ -169,14 +195,11 @@ impl GridRuleBase {
                 &format!("({},)", self.0.inputs()),
             ));
         }
-        let mut checked = Vec::with_capacity(labels.len());
-        for (k, &label) in labels.iter().enumerate() {
-            let count = self.0.label_count(k).unwrap_or(0);
-            match usize::try_from(label) {
-                Ok(label) if label < count => checked.push(label),
-                _ => return Err(error::index(&format!("labels[{k}]"), label, count)),
-            }
-        }
+        let checked = labels
+            .iter()
+            .enumerate()
+            .map(|(k, label)| convert::index_in(label, &format!("labels[{k}]"), self.0.label_count(k).unwrap_or(0)))
+            .collect::<PyResult<Vec<usize>>>()?;
         self.0
             .rule_index(&checked)
             .ok_or_else(|| error::index("labels", -1, self.0.rules()))
@@ -217,6 +240,13 @@ impl GridRuleBase {
                 Ok(PyArray1::from_vec(py, strengths).into_any())
             }
             [batch, n] if n >= needed => {
+                if batch.saturating_mul(m) > MAX_BATCH_ENTRIES {
+                    return Err(error::dimension(
+                        "state",
+                        &shape,
+                        &format!("(N, n) with N * rules <= {MAX_BATCH_ENTRIES}: split the batch"),
+                    ));
+                }
                 let mut out = Array2::<f64>::zeros((batch, m));
                 for (row, mut strengths) in values.chunks_exact(n).zip(out.rows_mut()) {
                     let slice = strengths.as_slice_mut().ok_or_else(wrong)?;
@@ -226,6 +256,50 @@ impl GridRuleBase {
             }
             _ => Err(wrong()),
         }
+    }
+
+    /// The rule base as plain Python data, the ``[[rule_base]]`` table of a design file.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``inputs`` (list of int) and ``labels`` (one list per input of dicts: ``{"kind": "lr", "centre",
+    ///     "left", "right", "shape"}``, ``{"kind": "gaussian", "centre", "width"}``, or ``{"kind":
+    ///     "sigmoid_falling" | "sigmoid_rising", "centre", "slope"}``).
+    pub(crate) fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        dict.set_item("inputs", self.input_indices())?;
+        let labels = PyList::empty(py);
+        for k in 0..self.0.inputs() {
+            let set = PyList::empty(py);
+            for &l in self.0.labels(k).unwrap_or(&[]) {
+                set.append(label_to_dict(py, l)?)?;
+            }
+            labels.append(set)?;
+        }
+        dict.set_item("labels", labels)?;
+        Ok(dict)
+    }
+
+    /// The rule base :meth:`to_dict` wrote, validated as the constructor does.
+    ///
+    /// Parameters
+    /// ----------
+    /// mapping : dict
+    ///     Exactly the keys ``inputs`` and ``labels``.
+    ///
+    /// Returns
+    /// -------
+    /// GridRuleBase
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If a key is missing or unknown (the message names it), or a label is invalid.
+    #[classmethod]
+    #[pyo3(name = "from_dict")]
+    fn from_mapping(_cls: &Bound<'_, pyo3::types::PyType>, mapping: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::from_dict(mapping, "rule_base")
     }
 
     fn __len__(&self) -> usize {
@@ -255,5 +329,45 @@ impl GridRuleBase {
             self.label_counts(),
             self.0.rules()
         )
+    }
+}
+
+impl GridRuleBase {
+    /// A rule base from checked inputs and labels.
+    fn checked(inputs: &[usize], labels: &[Vec<membership::Membership<f64>>]) -> PyResult<Self> {
+        let views: Vec<&[membership::Membership<f64>]> = labels.iter().map(Vec::as_slice).collect();
+        from_core(Core::new(inputs, &views)).map(Self)
+    }
+
+    /// The rule base [`GridRuleBase::to_dict`] wrote; `name` is its path in messages.
+    pub(crate) fn from_dict(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Self> {
+        let keys = crate::design::Keys::new(x, &format!("{name}."), &["inputs", "labels"])?;
+        let inputs = items(&keys.get("inputs")?, &format!("{name}.inputs"), "a list of int")?
+            .iter()
+            .enumerate()
+            .map(|(k, index)| convert::integer(index, &format!("{name}.inputs[{k}]"), 0, usize::MAX))
+            .collect::<PyResult<Vec<usize>>>()?;
+        let sets = items(
+            &keys.get("labels")?,
+            &format!("{name}.labels"),
+            "a list of lists of labels",
+        )?;
+        let lists = sets
+            .iter()
+            .enumerate()
+            .map(|(k, set)| items(set, &format!("{name}.labels[{k}]"), "a list of labels"))
+            .collect::<PyResult<Vec<_>>>()?;
+        limits::rules(lists.iter().map(Vec::len))?;
+        let labels = lists
+            .iter()
+            .enumerate()
+            .map(|(k, set)| {
+                set.iter()
+                    .enumerate()
+                    .map(|(l, x)| label_from_dict(x, &format!("{name}.labels[{k}][{l}]")))
+                    .collect()
+            })
+            .collect::<PyResult<Vec<Vec<_>>>>()?;
+        Self::checked(&inputs, &labels)
     }
 }
