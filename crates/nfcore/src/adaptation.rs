@@ -560,6 +560,44 @@ mod tests {
     }
 
     #[test]
+    fn the_once_per_column_test_changes_no_bit() {
+        // Columns inside the box, some close to its edge, with rates up to the bound: the plain Euler step (taken
+        // when the column is known inside) and the projected form (forced by `inside = false`) agree bit for bit,
+        // and both report the same columns inside after the step.
+        let (bound, layer, dt) = (2.0, 0.05, 1e-3);
+        for seed in 0..200u32 {
+            let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
+            let start: Vec<f64> = (0..37).map(|k| bound * value(k)).collect();
+            let k = 40.0 * value(99);
+            let rates: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
+            let (mut plain, mut projected) = (start.clone(), start.clone());
+            let (mut inside_plain, mut inside_projected) = (true, false);
+            let counted = step_column(
+                &mut plain,
+                rates.iter().copied(),
+                k.abs(),
+                &mut inside_plain,
+                bound,
+                layer,
+                dt,
+            );
+            step_column(
+                &mut projected,
+                rates.iter().copied(),
+                k.abs(),
+                &mut inside_projected,
+                bound,
+                layer,
+                dt,
+            );
+            assert_eq!(counted, 0);
+            assert_eq!(plain, projected);
+            assert_eq!(inside_plain, inside_projected);
+            assert_eq!(inside_plain, plain.iter().all(|v| v.abs() <= bound));
+        }
+    }
+
+    #[test]
     fn radial_factor_removes_the_outward_part() {
         // θ = (3, 0) outside a box of 2 by more than ε*: the outward rate (1, 1) loses its radial component.
         let theta: [f64; 2] = [3.0, 0.0];
