@@ -1831,11 +1831,10 @@ mod tests {
         assert_eq!(key(text().replacen("b = 2.0", "b = 0.0", 1)), "shape");
         assert_eq!(key(text().replace("inputs = [0, 1]", "inputs = [0, 2]")), "rule_base");
         assert_eq!(key(text().replace("a3 = 2.0", "a3 = 3.0")), "rule_base[0].labels[1][1]");
-        // The box M widened by ε*, |θc| ≤ 20.05, binds the component-wise projection (radial steps may leave it).
+        // The box M widened by ε*, |θc| ≤ 20.05, binds either projection: every step of both ends inside it.
         let theta = text().replace("theta_c = [[-0.5714285714285714", "theta_c = [[-21.0");
-        assert!(DesignFile::parse(&theta).is_ok());
-        let theta = theta.replace("\"radial\"", "\"componentwise\"");
-        assert_eq!(key(theta), "parameters.theta_c");
+        assert_eq!(key(theta.clone()), "parameters.theta_c");
+        assert_eq!(key(theta.replace("\"radial\"", "\"componentwise\"")), "parameters.theta_c");
         let riccati = error_of(&text().replacen("riccati = [[[", "riccati = [[[-", 1));
         assert!(
             matches!(riccati, FileError::Invalid { ref key, error: Error::Inconsistent(_) } if key == "riccati"),
