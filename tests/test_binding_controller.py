@@ -462,7 +462,7 @@ def test_design_and_parameters_round_trip_as_plain_data(rng: np.random.Generator
         ("extra", nf.DesignError, "`extra` is not a key of the design"),
         ("gains", nf.DesignError, "`gains.spreads` is missing"),
         ("riccati", nf.DesignError, "positive definite"),
-        ("alpha", nf.DesignError, "`alpha\\[0\\]` = \\[100.0, 1.0, 1.0\\] is not Hurwitz"),
+        ("alpha", nf.DesignError, "`alpha` of subsystem 0 is not Hurwitz"),
         ("order", nf.DimensionError, "to match `subsystems` and `order`"),
         ("shape", nf.DesignError, "`shape.kind`"),
     ]:
@@ -492,13 +492,13 @@ def test_a_given_riccati_is_checked_against_35() -> None:
     alone = {k: v for k, v in kwargs.items() if k not in ("q", "rho")}
     nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, riccati=solved, **alone)
     # Another positive definite P solves (35) for no Q and rho of these, and the residual says by how much.
-    with pytest.raises(nf.DesignError, match="`riccati\\[0\\]` does not solve \\(35\\) for the given `q` and `rho`"):
+    with pytest.raises(nf.DesignError, match="`riccati P of \\(35\\)` of subsystem 0 does not solve its equation"):
         nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, **{**kwargs, "riccati": solved * 1.01})
     # The identity: A^T P + P A = A^T + A is indefinite for the companion matrix, so no Q > 0 and rho exist.
     with pytest.raises(nf.DesignError, match="solves \\(35\\) for no Q > 0 and rho"):
         nf.Design(rule_base([0, 2]), [[100.0, 65.0]] * 2, riccati=np.array([np.eye(2)] * 2), **alone)
     # All coefficients positive, yet unstable for p = 3: poles 1.96 +- 4.06j (issue of p >= 3).
-    with pytest.raises(nf.DesignError, match="has the root 1.9615\\+4.0578j"):
+    with pytest.raises(nf.DesignError, match="has the root 1.96149569.* ± 4.05775646.*j"):
         nf.Design(nf.GridRuleBase([0], [[nf.Membership.gaussian(0.0, 1.0)]]), [[100.0, 1.0, 1.0]], riccati=np.eye(3)[None], **alone)
 
 

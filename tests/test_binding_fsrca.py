@@ -66,8 +66,8 @@ def test_fuzzy_system_arguments_are_checked(rng: np.random.Generator) -> None:
         fs.centre_average([np.nan, 0.0])
     with pytest.raises(nf.DesignError):
         fs.centre_of_area([0.0, 0.0], 1.0, -1.0, 10)
-    # A grid too large to finish in seconds is refused before any work (2**28 points x rules at most).
-    with pytest.raises(nf.DesignError, match="`points` = 1099511627776 must be an int in \\[2, 29826161\\]"):
+    # A grid too large to finish in seconds is refused before any work (2**24 points, 2**28 points x rules).
+    with pytest.raises(nf.DesignError, match="`points` = 1099511627776 must be an int in \\[2, 16777216\\]"):
         fs.centre_of_area([0.0, 0.0], -1.0, 1.0, 2**40)
     with pytest.raises(TypeError, match="`points` must be an int, got bool"):
         fs.max_criterion([0.0, 0.0], -1.0, 1.0, True)

@@ -19,8 +19,9 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, precondition, rule  # noqa: E402
 
-# Measurements and references up to this size; the step's arithmetic stays finite far beyond the physical range.
-MEASUREMENT = 1e3
+# Measurements and references: mostly of a physical size, but any finite float may come (a huge one must be an error
+# naming the quantity that overflowed, or a finite step).
+MEASUREMENT = 1e300
 FINITE = st.floats(allow_nan=False, allow_infinity=False)
 NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
 SHAPES = [nf.Shape.type_i(1.5), nf.Shape.type_ii(2.0), nf.Shape.type_iii(2.0), nf.Shape.type_iv(2.0, -3.0, 0.0)]
@@ -130,7 +131,8 @@ def state_of(c: nf.Controller) -> tuple[Any, ...]:
 
 
 def vector(n: int, bound: float = MEASUREMENT) -> st.SearchStrategy[list[float]]:
-    return st.lists(st.floats(-bound, bound), min_size=n, max_size=n)
+    entry = st.one_of(st.floats(-10.0, 10.0), st.floats(-bound, bound))
+    return st.lists(entry, min_size=n, max_size=n)
 
 
 class ControllerMachine(RuleBasedStateMachine):

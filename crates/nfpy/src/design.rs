@@ -80,7 +80,7 @@ pub(crate) type CoreDesign = nfcore::Design<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
 /// ------
 /// DimensionError
 ///     If an array has the wrong shape (the message names it, with the shape it had and the one it needs), or a
-///     size exceeds its ceiling (64 subsystems, order 64).
+///     size exceeds its ceiling (64 subsystems, order 32).
 /// DesignError
 ///     If a gain, bound or ``delta`` is not positive, a row of ``alpha`` is not Hurwitz (the message gives the
 ///     root), the deadzone is negative, a setting is unknown, ``riccati`` does not solve (35), the symmetric

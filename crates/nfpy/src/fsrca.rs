@@ -8,7 +8,7 @@ use pyo3::types::PyTuple;
 
 use crate::convert::{self, as_array, instance, read_shape, real};
 use crate::error::{self, from_core};
-use crate::limits::MAX_GRID_WORK;
+use crate::limits::{MAX_GRID_EVALUATIONS, MAX_GRID_POINTS};
 use crate::membership::Shape;
 use crate::rule_base::GridRuleBase;
 
@@ -239,7 +239,7 @@ impl FuzzySystem {
     /// hi : float
     ///     The upper end, ``> lo``.
     /// points : int
-    ///     Grid points, ``>= 2``, with ``points * rules <= 2**28``.
+    ///     Grid points, ``>= 2``, at most ``2**24`` and with ``points * rules <= 2**28``.
     ///
     /// Returns
     /// -------
@@ -280,7 +280,7 @@ impl FuzzySystem {
     /// hi : float
     ///     The upper end, ``> lo``.
     /// points : int
-    ///     Grid points, ``>= 2``, with ``points * rules <= 2**28``.
+    ///     Grid points, ``>= 2``, at most ``2**24`` and with ``points * rules <= 2**28``.
     ///
     /// Returns
     /// -------
@@ -344,7 +344,7 @@ impl FuzzySystem {
         hi: &Bound<'_, PyAny>,
         points: &Bound<'_, PyAny>,
     ) -> PyResult<OutputGrid<f64>> {
-        let most = (MAX_GRID_WORK / self.0.rules().max(1)).max(2);
+        let most = (MAX_GRID_EVALUATIONS / self.0.rules().max(1)).clamp(2, MAX_GRID_POINTS);
         let points = convert::integer(points, "points", 2, most)?;
         from_core(OutputGrid::new(real(lo, "lo")?, real(hi, "hi")?, points))
     }

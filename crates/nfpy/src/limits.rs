@@ -7,26 +7,15 @@
 use crate::error;
 use pyo3::PyResult;
 
-/// The largest order `p` (relative degree): the Riccati solver works on `p × p` matrices.
-pub(crate) const MAX_ORDER: usize = 64;
-
-/// The largest number of subsystems `n`.
-pub(crate) const MAX_SUBSYSTEMS: usize = 64;
-
-/// The largest number of rules `m` of a rule base: `2^20`, 8 MiB per vector of firing strengths.
-pub(crate) const MAX_RULES: usize = 1 << 20;
-
-/// The largest number of learned parameters `(2 n + n²) m`: `2^24`, 128 MiB per copy.
-pub(crate) const MAX_PARAMETERS: usize = 1 << 24;
+/// The ceilings of the core, checked here too before Python's arguments are converted: order `p`, subsystems `n`,
+/// rules `m`, learned parameters `(2 n + n²) m`, points of an output grid, points × rules of a numerical
+/// defuzzification, and points × rules of the credit fit.
+pub(crate) use nfcore::limits::{
+    MAX_FIT_ENTRIES, MAX_GRID_EVALUATIONS, MAX_GRID_POINTS, MAX_ORDER, MAX_PARAMETERS, MAX_RULES, MAX_SUBSYSTEMS,
+};
 
 /// The largest batch output (states × rules) of a single call.
 pub(crate) const MAX_BATCH_ENTRIES: usize = 1 << 26;
-
-/// The largest output grid of the grid defuzzifiers, counted as points × rules evaluations.
-pub(crate) const MAX_GRID_WORK: usize = 1 << 28;
-
-/// The largest least-squares problem of the credit fit, counted as sample points × rules.
-pub(crate) const MAX_FIT_ENTRIES: usize = 1 << 24;
 
 /// The largest credit fit counted as its SVD's work, `min(K, m)² · max(K, m)` for K points and m rules: `2^33`,
 /// seconds.

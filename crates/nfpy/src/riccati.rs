@@ -1,7 +1,7 @@
 //! The Riccati design (35), mirroring `nfcore::riccati`: the companion matrix of the error dynamics, the smallest
 //! feasible attenuation level γ* and the stabilising solution `P`.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Schur};
+use nalgebra::{Cholesky, DMatrix, DVector};
 use nfcore::riccati;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -81,7 +81,7 @@ pub(crate) fn matrix_to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResul
 /// Raises
 /// ------
 /// DimensionError
-///     If ``alpha`` is not 1-D with ``1 <= p <= 64`` entries.
+///     If ``alpha`` is not 1-D with ``1 <= p <= 32`` entries.
 /// NonFiniteError
 ///     If ``alpha`` holds NaN or infinity.
 ///
@@ -209,7 +209,7 @@ pub fn solve_riccati<'py>(
 /// Parameters
 /// ----------
 /// order : int
-///     The order ``p`` (relative degree), ``1 <= p <= 64``.
+///     The order ``p`` (relative degree), ``1 <= p <= 32``.
 ///
 /// Returns
 /// -------
@@ -219,7 +219,7 @@ pub fn solve_riccati<'py>(
 /// Raises
 /// ------
 /// DesignError
-///     If ``order`` is outside ``[1, 64]``.
+///     If ``order`` is outside ``[1, 32]``.
 /// TypeError
 ///     If ``order`` is not an int.
 ///
@@ -235,45 +235,17 @@ pub fn input_vector<'py>(py: Python<'py>, order: &Bound<'py, PyAny>) -> PyResult
     to_array(py, &[order], b.as_slice().to_vec())
 }
 
-/// Checks that α_i (row `i` of `alpha`) makes the error dynamics (24) stable: every root of
-/// `s^p + α_p s^(p−1) + … + α_1` in the open left half-plane. Positive coefficients are not enough for `p ≥ 3`.
+/// Checks that α_i (row `i` of `alpha`) makes the error dynamics (24) stable, with nfcore's error naming `alpha`,
+/// the subsystem and the root (positive coefficients are not enough for `p ≥ 3`).
 pub(crate) fn check_hurwitz(i: usize, alpha: &[f64]) -> PyResult<()> {
-    let a = from_core(riccati::companion(&DVector::from_column_slice(alpha)))?;
-    let polynomial = || {
-        let p = alpha.len();
-        let mut text = format!("s^{p}");
-        for (k, c) in alpha.iter().enumerate().rev() {
-            text += &match k {
-                0 => format!(" + {c:?}"),
-                1 => format!(" + {c:?} s"),
-                _ => format!(" + {c:?} s^{k}"),
-            };
-        }
-        text
-    };
-    let roots = Schur::try_new(a, f64::EPSILON, 10_000)
-        .map(|schur| schur.complex_eigenvalues())
-        .ok_or_else(|| error::design(format!("`alpha[{i}]`: the roots of {} did not converge", polynomial())))?;
-    match roots.iter().find(|root| root.re >= 0.0 || root.re.is_nan()) {
-        None => Ok(()),
-        Some(root) => Err(error::design(format!(
-            "`alpha[{i}]` = {alpha:?} is not Hurwitz: {} has the root {:.4}{:+.4}j; the error dynamics (24) need \
-             every root in Re s < 0",
-            polynomial(),
-            root.re,
-            root.im
-        ))),
-    }
+    from_core(nfcore::hurwitz::check_hurwitz(&DVector::from_column_slice(alpha), i))
 }
-
-/// Relative residual of (35) up to which a given `P_i` counts as its solution.
-const RESIDUAL_TOLERANCE: f64 = 1e-6;
 
 /// Checks a user-given `P_i` against the error dynamics `a` (the companion matrix of α_i).
 ///
-/// With `weight = Some((Q_i, ρ))`, `P_i` must solve (35), `Aᵀ P + P A + ρ⁻² P b bᵀ P + Q = 0`, to a relative
-/// residual of 1e-6 (the terms' norms are the scale). Without, `P_i` must solve (35) for *some* `Q > 0` and ρ,
-/// which holds exactly when `Aᵀ P + P A` is negative definite (then ρ large enough leaves `Q > 0`).
+/// With `weight = Some((Q_i, ρ))`, `P_i` must solve (35) for them (nfcore's check, with the residual in the error).
+/// Without, `P_i` must solve (35) for *some* `Q > 0` and ρ, which holds exactly when `Aᵀ P + P A` is negative
+/// definite (then ρ large enough leaves `Q > 0`).
 pub(crate) fn check_given(
     i: usize,
     a: &DMatrix<f64>,
@@ -283,19 +255,20 @@ pub(crate) fn check_given(
     let lyapunov = a.transpose() * p + p * a;
     match weight {
         Some((q, rho)) => {
-            let pb = p.column(p.ncols() - 1).into_owned();
-            let coupling = &pb * pb.transpose() / (rho * rho);
-            let residual = (&lyapunov + &coupling + q).norm();
-            let scale = lyapunov.norm() + coupling.norm() + q.norm();
-            if residual <= RESIDUAL_TOLERANCE * scale {
-                Ok(())
-            } else {
-                Err(error::design(format!(
-                    "`riccati[{i}]` does not solve (35) for the given `q` and `rho`: the residual \
-                     A^T P + P A + P b b^T P / rho^2 + Q has norm {residual:.3e}, {:.3e} of its terms (at most \
-                     {RESIDUAL_TOLERANCE:e} allowed); leave out `riccati` to have P solved",
-                    residual / scale
-                )))
+            let b = riccati::input_vector(nalgebra::Dyn(p.nrows()));
+            match riccati::check_solution(a, &b, q, rho, p) {
+                Err(nfcore::Error::Residual {
+                    name,
+                    residual,
+                    tolerance,
+                    ..
+                }) => from_core(Err(nfcore::Error::Residual {
+                    name,
+                    subsystem: i,
+                    residual,
+                    tolerance,
+                })),
+                other => from_core(other.map(|_| ())),
             }
         }
         None if Cholesky::new(-lyapunov).is_some() => Ok(()),

@@ -31,7 +31,7 @@ type Core = rule_base::GridRuleBase<f64, Dyn, Dyn, Dyn>;
 ///     If ``inputs`` and ``labels`` differ in length.
 /// DesignError
 ///     If there is no input, an input has no labels, an index is negative or the grid has more than
-///     ``2**20`` rules.
+///     ``2**16`` rules.
 /// TypeError
 ///     If an index is not an int or a label not a Membership or LrSet (the message names it).
 ///
