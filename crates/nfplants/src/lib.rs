@@ -4,7 +4,9 @@
 //! in Composite Nonlinear Systems*, written once for firmware, benches and the Python bindings.
 //!
 //! - [`plant`]: the [`Plant`] trait, the affine plant class (1) `y^(p) = f(x) + G(x) u + v(x, t)`.
-//! - [`rk4`]: one classic Runge-Kutta step with the input held over the step.
+//! - [`rk4`]: one classic Runge-Kutta step with the input held over the step, and its checked form.
+//! - [`checks`]: the ranges of states, inputs and parameters that keep the plants finite.
+//! - [`perturb`]: parameter perturbations and payload steps for robustness runs.
 //! - [`reference`](mod@reference): desired trajectories and their time derivatives ([`Reference`], [`Sinusoids`]).
 //! - [`pendulum`]: the inverted pendulum (57).
 //! - [`robot`]: the two-link planar robot (58)-(60).
@@ -30,15 +32,17 @@
 //! ```
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
-mod checks;
+pub mod checks;
 pub mod pendulum;
+pub mod perturb;
 pub mod plant;
 pub mod reference;
 pub mod rk4;
 pub mod robot;
 
 pub use pendulum::InvertedPendulum;
+pub use perturb::{Perturb, Scaling};
 pub use plant::Plant;
 pub use reference::{Reference, Sinusoid, Sinusoids};
-pub use rk4::rk4_step;
+pub use rk4::{rk4_step, try_rk4_step};
 pub use robot::{GravityArm, TwoLinkRobot};

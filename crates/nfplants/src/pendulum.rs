@@ -18,7 +18,8 @@
 use nalgebra::{SMatrix, SVector, Vector1, Vector2};
 use nfcore::{Real, Result};
 
-use crate::checks::{finite, non_negative, positive};
+use crate::checks::{coefficient, factor, gravity, physical};
+use crate::perturb::{Perturb, Scaling};
 use crate::plant::Plant;
 use crate::reference::{Sinusoid, Sinusoids};
 
@@ -27,15 +28,15 @@ use crate::reference::{Sinusoid, Sinusoids};
 /// `Default` is the paper's setup (DESIGN.md §5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InvertedPendulum<T> {
-    /// Gravitational acceleration `g` in m/s² (`≥ 0`).
+    /// Gravitational acceleration `g` in m/s² (`[0, 1e3]`).
     pub g: T,
-    /// Mass of the cart `m_c` in kg (`> 0`).
+    /// Mass of the cart `m_c` in kg (`[1e-6, 1e6]`).
     pub cart_mass: T,
-    /// Mass of the pole `m` in kg (`> 0`).
+    /// Mass of the pole `m` in kg (`[1e-6, 1e6]`).
     pub pole_mass: T,
-    /// Half-length of the pole `l` in m (`> 0`).
+    /// Half-length of the pole `l` in m (`[1e-6, 1e6]`).
     pub half_length: T,
-    /// Amplitude of the disturbance `v = amplitude · sin t` in rad/s² (0 disables it).
+    /// Amplitude of the disturbance `v = amplitude · sin t` in rad/s² (`|·| ≤ 1e6`; 0 disables it).
     pub disturbance_amplitude: T,
 }
 
@@ -62,18 +63,18 @@ impl<T: Real> InvertedPendulum<T> {
         Sinusoids::new([[Sinusoid::new(T::pi() / T::lit(15.0), T::pi() / T::lit(30.0), T::one())]])
     }
 
-    /// Checks the parameters.
+    /// Checks the parameters against the ranges of [`crate::checks`], which keep (57) finite.
     ///
     /// # Errors
     /// [`nfcore::Error::NonPositive`] for a mass or length that is not strictly positive,
-    /// [`nfcore::Error::OutOfRange`] for a negative `g`, [`nfcore::Error::NonFinite`] for a NaN or infinite
-    /// parameter.
+    /// [`nfcore::Error::OutOfRange`] for a parameter outside its range, [`nfcore::Error::NonFinite`] for a NaN
+    /// or infinite parameter; each names the parameter.
     pub fn validate(&self) -> Result<()> {
-        non_negative("g", self.g)?;
-        positive("cart_mass", self.cart_mass)?;
-        positive("pole_mass", self.pole_mass)?;
-        positive("half_length", self.half_length)?;
-        finite("disturbance_amplitude", self.disturbance_amplitude)
+        gravity("g", self.g)?;
+        physical("cart_mass", self.cart_mass)?;
+        physical("pole_mass", self.pole_mass)?;
+        physical("half_length", self.half_length)?;
+        coefficient("disturbance_amplitude", self.disturbance_amplitude)
     }
 
     /// `(f(x), g(x))` of (57) for the angle `x1` and rate `x2`, sharing the trigonometry and the denominator.
@@ -88,8 +89,41 @@ impl<T: Real> InvertedPendulum<T> {
     }
 }
 
+impl<T: Real> Perturb<T> for InvertedPendulum<T> {
+    /// Masses scale `m_c` and `m`, lengths scale `l`; (57) has no separate inertia or friction, so those
+    /// factors must be 1.
+    fn scaled(&self, scaling: &Scaling<T>) -> Result<Self> {
+        scaling.validate()?;
+        Scaling::unit("inertias", scaling.inertias)?;
+        Scaling::unit("friction", scaling.friction)?;
+        let plant = Self {
+            cart_mass: self.cart_mass * scaling.masses,
+            pole_mass: self.pole_mass * scaling.masses,
+            half_length: self.half_length * scaling.lengths,
+            ..*self
+        };
+        plant.validate()?;
+        Ok(plant)
+    }
+
+    /// The pole mass `m` times `factor`.
+    fn with_payload(&self, payload: T) -> Result<Self> {
+        factor("payload", payload)?;
+        let plant = Self {
+            pole_mass: self.pole_mass * payload,
+            ..*self
+        };
+        plant.validate()?;
+        Ok(plant)
+    }
+}
+
 impl<T: Real> Plant<T, 2, 1> for InvertedPendulum<T> {
     const RELATIVE_DEGREE: usize = 2;
+
+    fn validate(&self) -> Result<()> {
+        InvertedPendulum::validate(self)
+    }
 
     /// (57): `ẋ = (x2, f(x) + g(x) u + v(t))`.
     fn derivative(&self, t: T, x: &Vector2<T>, u: &Vector1<T>) -> Vector2<T> {
@@ -200,6 +234,64 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(plant.validate(), Err(Error::NonFinite("disturbance_amplitude")));
+        // Positive but so small or so large that (57) would overflow.
+        for (plant, name) in [
+            (
+                InvertedPendulum::<f64> {
+                    half_length: 5e-324,
+                    ..Default::default()
+                },
+                "half_length",
+            ),
+            (
+                InvertedPendulum::<f64> {
+                    pole_mass: 1e308,
+                    ..Default::default()
+                },
+                "pole_mass",
+            ),
+            (
+                InvertedPendulum::<f64> {
+                    g: 1e300,
+                    ..Default::default()
+                },
+                "g",
+            ),
+        ] {
+            assert!(
+                matches!(plant.validate(), Err(Error::OutOfRange { name: n, .. }) if n == name),
+                "{name}"
+            );
+        }
+    }
+
+    #[test]
+    fn perturbations_scale_their_parameters() {
+        let plant = InvertedPendulum::<f64>::default();
+        let scaled = plant
+            .scaled(&Scaling {
+                masses: 2.0,
+                lengths: 0.5,
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!(
+            (scaled.cart_mass, scaled.pole_mass, scaled.half_length),
+            (2.0, 0.2, 0.25)
+        );
+        assert_eq!(plant.with_payload(3.0).unwrap().pole_mass, 0.1 * 3.0);
+        assert!(matches!(
+            plant.scaled(&Scaling {
+                friction: 2.0,
+                ..Default::default()
+            }),
+            Err(Error::OutOfRange { name: "friction", .. })
+        ));
+        assert!(matches!(
+            plant.with_payload(0.0),
+            Err(Error::OutOfRange { name: "payload", .. })
+        ));
+        assert_eq!(plant.with_payload(f64::NAN), Err(Error::NonFinite("payload")));
     }
 
     #[test]

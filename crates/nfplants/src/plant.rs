@@ -10,7 +10,7 @@
 //! known, for the least-squares initialisation's nominal `G0` (DESIGN.md §4) and for tests.
 
 use nalgebra::{SMatrix, SVector};
-use nfcore::Real;
+use nfcore::{Real, Result};
 
 /// A plant of the class (1) with `N` state entries and `U` inputs (and as many outputs).
 ///
@@ -20,6 +20,13 @@ use nfcore::Real;
 pub trait Plant<T: Real, const N: usize, const U: usize> {
     /// The relative degree `p` of every subsystem, so that `N = U · p`.
     const RELATIVE_DEGREE: usize;
+
+    /// Checks the plant's parameters: `Ok` means every evaluation with states and inputs inside
+    /// [`crate::checks::STATE_MAX`] and [`crate::checks::INPUT_MAX`] is finite.
+    ///
+    /// # Errors
+    /// A parameter outside its range, named.
+    fn validate(&self) -> Result<()>;
 
     /// The state derivative `ẋ(t) = F(t, x, u)`, disturbance and friction included.
     fn derivative(&self, t: T, x: &SVector<T, N>, u: &SVector<T, U>) -> SVector<T, N>;

@@ -35,7 +35,8 @@
 use nalgebra::{Matrix2, Vector2, Vector4};
 use nfcore::{Real, Result};
 
-use crate::checks::{finite, non_negative, positive};
+use crate::checks::{coefficient, factor, gravity, physical};
+use crate::perturb::{Perturb, Scaling};
 use crate::plant::Plant;
 use crate::reference::{Sinusoid, Sinusoids};
 
@@ -160,26 +161,26 @@ impl<T: Real> TwoLinkRobot<T> {
         ])
     }
 
-    /// Checks the parameters.
+    /// Checks the parameters against the ranges of [`crate::checks`], which keep (58)-(59) finite.
     ///
     /// # Errors
     /// [`nfcore::Error::NonPositive`] for a length, mass or inertia that is not strictly positive,
-    /// [`nfcore::Error::OutOfRange`] for a negative `g`, [`nfcore::Error::NonFinite`] for a NaN or infinite
-    /// friction or disturbance coefficient.
+    /// [`nfcore::Error::OutOfRange`] for a parameter outside its range, [`nfcore::Error::NonFinite`] for a NaN
+    /// or infinite parameter; each names the parameter.
     pub fn validate(&self) -> Result<()> {
-        positive("l1", self.l1)?;
-        positive("l2", self.l2)?;
-        positive("r1", self.r1)?;
-        positive("r2", self.r2)?;
-        positive("j1", self.j1)?;
-        positive("j2", self.j2)?;
-        positive("m1", self.m1)?;
-        positive("m2", self.m2)?;
-        non_negative("g", self.g)?;
-        self.friction.iter().try_for_each(|&k| finite("friction", k))?;
+        physical("l1", self.l1)?;
+        physical("l2", self.l2)?;
+        physical("r1", self.r1)?;
+        physical("r2", self.r2)?;
+        physical("j1", self.j1)?;
+        physical("j2", self.j2)?;
+        physical("m1", self.m1)?;
+        physical("m2", self.m2)?;
+        gravity("g", self.g)?;
+        self.friction.iter().try_for_each(|&k| coefficient("friction", k))?;
         self.disturbance_amplitude
             .iter()
-            .try_for_each(|&k| finite("disturbance_amplitude", k))
+            .try_for_each(|&k| coefficient("disturbance_amplitude", k))
     }
 
     /// The joint angles `q = (q1, q2)` of a state.
@@ -270,8 +271,46 @@ impl<T: Real> TwoLinkRobot<T> {
     }
 }
 
+impl<T: Real> Perturb<T> for TwoLinkRobot<T> {
+    /// Masses scale `m1`, `m2`; lengths scale `l_i` and `r_i`; inertias scale `J_i`; friction scales the
+    /// coefficients of (59).
+    fn scaled(&self, scaling: &Scaling<T>) -> Result<Self> {
+        scaling.validate()?;
+        let (m, l, j) = (scaling.masses, scaling.lengths, scaling.inertias);
+        let plant = Self {
+            l1: self.l1 * l,
+            l2: self.l2 * l,
+            r1: self.r1 * l,
+            r2: self.r2 * l,
+            j1: self.j1 * j,
+            j2: self.j2 * j,
+            m1: self.m1 * m,
+            m2: self.m2 * m,
+            friction: self.friction * scaling.friction,
+            ..*self
+        };
+        plant.validate()?;
+        Ok(plant)
+    }
+
+    /// The mass `m2` of link 2 and its load times `factor`.
+    fn with_payload(&self, payload: T) -> Result<Self> {
+        factor("payload", payload)?;
+        let plant = Self {
+            m2: self.m2 * payload,
+            ..*self
+        };
+        plant.validate()?;
+        Ok(plant)
+    }
+}
+
 impl<T: Real> Plant<T, 4, 2> for TwoLinkRobot<T> {
     const RELATIVE_DEGREE: usize = 2;
+
+    fn validate(&self) -> Result<()> {
+        TwoLinkRobot::validate(self)
+    }
 
     /// (58)-(59): `q̈ = M⁻¹ (u + d − h − τ_g)`.
     fn derivative(&self, t: T, x: &Vector4<T>, u: &Vector2<T>) -> Vector4<T> {
@@ -577,6 +616,41 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(bad.validate(), Err(Error::NonFinite("friction")));
+        let bad = TwoLinkRobot::<f64> {
+            m2: 1e308,
+            ..Default::default()
+        };
+        assert!(matches!(bad.validate(), Err(Error::OutOfRange { name: "m2", .. })));
+    }
+
+    #[test]
+    fn perturbations_scale_their_parameters() {
+        let plant = TwoLinkRobot::<f64>::default();
+        let s = Scaling {
+            masses: 2.0,
+            lengths: 0.5,
+            inertias: 3.0,
+            friction: 0.0 + 1e-3,
+        };
+        let scaled = plant.scaled(&s).unwrap();
+        assert_eq!((scaled.m1, scaled.m2, scaled.l1, scaled.r2), (1.0, 12.7, 1.0, 0.4));
+        assert_eq!((scaled.j1, scaled.j2), (15.0, 15.0));
+        assert_eq!(scaled.friction, plant.friction * 1e-3);
+        let loaded = plant.with_payload(3.0).unwrap();
+        assert_eq!(
+            loaded,
+            TwoLinkRobot {
+                m2: 6.35 * 3.0,
+                ..plant
+            }
+        );
+        assert!(matches!(
+            plant.scaled(&Scaling {
+                masses: 1e4,
+                ..Default::default()
+            }),
+            Err(Error::OutOfRange { name: "masses", .. })
+        ));
     }
 
     /// Computed-torque-free PD with gravity compensation along (60), to keep a run bounded for comparisons.
