@@ -114,10 +114,14 @@ mod tests {
             rms_error: [HOST_RMS],
             max_error: [0.41],
             rms_error_tail: [HOST_TAIL_RMS],
+            max_error_tail: [0.1],
             peak_u: [9.3],
+            time_saturated: 0.0,
             deadzone_fraction: 0.1,
             supervisor_interventions: 0,
+            projections: 0,
             steps: STEPS,
+            diverged_at: None,
         };
         assert!(acceptable(&host));
         for bad in [

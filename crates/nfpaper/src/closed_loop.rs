@@ -1,53 +1,61 @@
 //! The closed loop of Fig. 7 with the statistics of a reproduction: the controller steps at the control period,
-//! the plant integrates by RK4 with the control held (zero-order hold).
+//! the plant integrates by the checked RK4 with the control held (zero-order hold).
+//!
+//! ```text
+//! for k = 0 .. K−1,  t_k = k dt:
+//!     x̃_k = measure(t_k, x_k)                  the channel: exact, or noisy, quantised, missing (held)
+//!     u_k = controller(x̃_k, y_d(t_k), …)        adapts by (34) unless in the deadzone (36)
+//!     u_k^applied = actuate(u_k)                 the channel: exact, or delayed, saturated, rate limited
+//!     x_{k+1} = RK4(plant(t_k), t_k, x_k, u_k^applied, dt)     the plant after a payload step from t_payload on
+//! ```
+//!
+//! A step whose controller fails or whose plant step leaves the plant's ranges stops the run: [`run_with`]
+//! returns the statistics up to it with the step and the error.
 
 use nalgebra::{Const, SMatrix, SVector};
-use nfcore::{Real, Reference as Target, Result};
-use nfplants::{Plant, Reference, rk4_step};
+use nfcore::{Error, Real, Reference as Target, Result};
+use nfplants::{Plant, Reference, try_rk4_step};
 
-/// Running statistics of one closed-loop run, kept without storing the trajectory.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Summary<T, const U: usize> {
-    /// RMS of the position error `y_i − y_id` over the whole run.
-    pub rms_error: [T; U],
-    /// Largest `|y_i − y_id|`.
-    pub max_error: [T; U],
-    /// RMS of the position error over the last `window` seconds.
-    pub rms_error_tail: [T; U],
-    /// Largest `|u_i|`.
-    pub peak_u: [T; U],
-    /// Fraction of steps inside the deadzone.
-    pub deadzone_fraction: T,
-    /// Steps in which the supervisor changed Ĝ.
-    pub supervisor_interventions: u64,
-    /// Steps taken.
-    pub steps: u64,
-}
+pub use crate::summary::{Statistics, StepFlags, Summary};
 
 /// What the loop sees at each control step, for telemetry.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample<T, const N: usize, const U: usize> {
+    /// Step index.
+    pub k: u64,
     /// Time.
     pub t: T,
-    /// Plant state before the step.
+    /// True plant state before the step.
     pub x: SVector<T, N>,
+    /// The measurement the sensor gave (NaN while missing).
+    pub measured: SVector<T, N>,
     /// Desired outputs `y_d`.
     pub y_d: SVector<T, U>,
-    /// The control applied over the next period.
+    /// The target: trajectory (column `i` is `(y_id, …, y_id^(P−1))`) and feedforward `y_d^(P)`.
+    pub target: (SMatrix<T, N, 1>, SVector<T, U>),
+    /// The commanded control.
     pub u: SVector<T, U>,
-    /// Whether adaptation held still.
-    pub in_deadzone: bool,
+    /// The control the plant received over the next period.
+    pub applied: SVector<T, U>,
+    /// The controller's step.
+    pub step: Step<T, U>,
 }
 
-/// One control step as the loop sees it: the control and whether adaptation held still.
+/// One control step as the loop sees it.
 #[derive(Clone, Copy, Debug)]
 pub struct Step<T, const U: usize> {
     /// The control to hold over the next period.
     pub u: SVector<T, U>,
+    /// `σ_i = bᵀ P_i e_i`.
+    pub sigma: SVector<T, U>,
     /// Whether `Σ σ_i² ≤ d_0²`.
     pub in_deadzone: bool,
     /// Whether the supervisor changed Ĝ.
     pub supervised: bool,
+    /// Parameter components the projection acted on.
+    pub projected: usize,
+    /// `V = ½ Σ e_iᵀ P_i e_i`.
+    pub lyapunov: T,
 }
 
 /// A controller the loop can drive: `P` is the relative degree, `U` the number of subsystems.
@@ -57,21 +65,214 @@ pub trait Tracker<T: Real, const P: usize, const U: usize> {
     /// # Errors
     /// The controller's step errors.
     fn track(&mut self, state: &SMatrix<T, P, U>, target: &Target<T, Const<P>, Const<U>>, dt: T) -> Result<Step<T, U>>;
+
+    /// The norms `(‖θc_i‖, ‖θa_i‖, ‖ω_i·‖)` of each subsystem's parameters.
+    fn norms(&self) -> [[T; 3]; U];
 }
 
-/// Runs `controller` on `plant` from `x` for `steps` control periods of `dt`, tracking `reference`; the last
-/// `window` seconds form the tail statistics. `observe` sees every step.
+impl<T: Real, const U: usize> Step<T, U> {
+    /// The loop's view of an nfcore step report.
+    pub fn of(report: &nfcore::StepReport<'_, T, Const<U>>) -> Self {
+        Self {
+            u: *report.u,
+            sigma: *report.sigma,
+            in_deadzone: report.in_deadzone,
+            supervised: report.supervisor.intervened(),
+            projected: report.projected,
+            lyapunov: report.lyapunov,
+        }
+    }
+}
+
+/// The parameter norms of each subsystem of `parameters`, NaN for a missing one.
+pub fn norms<T, M, const U: usize>(parameters: &nfcore::Parameters<T, Const<U>, M>) -> [[T; 3]; U]
+where
+    T: Real,
+    M: nalgebra::Dim,
+    Const<U>: nalgebra::DimMul<Const<U>>,
+    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<M, Const<U>>
+        + nalgebra::allocator::Allocator<M, nalgebra::DimProd<Const<U>, Const<U>>>,
+{
+    core::array::from_fn(|i| {
+        let nan = T::zero() / T::zero();
+        let (c, a, w) = parameters.norms(i).unwrap_or((nan, nan, nan));
+        [c, a, w]
+    })
+}
+
+/// What stands between the plant and the controller.
+pub trait Channel<T: Real, const N: usize, const U: usize> {
+    /// Writes the measurement of the true state `x` at time `t` into `out`; returns whether it is present
+    /// (`out` holds NaN while it is missing).
+    fn measure(&mut self, t: T, x: &SVector<T, N>, out: &mut SVector<T, N>) -> bool;
+
+    /// Writes the input the plant receives for the command `u` into `out`; returns whether the actuator
+    /// limited it. Called once per step.
+    fn actuate(&mut self, u: &SVector<T, U>, out: &mut SVector<T, U>) -> bool;
+}
+
+/// The ideal channel of the paper: exact measurements, the commanded input applied.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Ideal;
+
+impl<T: Real, const N: usize, const U: usize> Channel<T, N, U> for Ideal {
+    fn measure(&mut self, _t: T, x: &SVector<T, N>, out: &mut SVector<T, N>) -> bool {
+        *out = *x;
+        true
+    }
+
+    fn actuate(&mut self, u: &SVector<T, U>, out: &mut SVector<T, U>) -> bool {
+        *out = *u;
+        false
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl<T: Real, const N: usize, const U: usize> Channel<T, N, U> for crate::faults::FaultChannel<T> {
+    fn measure(&mut self, t: T, x: &SVector<T, N>, out: &mut SVector<T, N>) -> bool {
+        crate::faults::FaultChannel::measure(self, t, x.as_slice(), out.as_mut_slice())
+    }
+
+    fn actuate(&mut self, u: &SVector<T, U>, out: &mut SVector<T, U>) -> bool {
+        crate::faults::FaultChannel::actuate(self, u.as_slice(), out.as_mut_slice())
+    }
+}
+
+/// The length of a run and of its tail.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Horizon<T> {
+    /// Control period and integration step, s.
+    pub dt: T,
+    /// Control steps.
+    pub steps: u64,
+    /// The tail statistics cover the last `window` seconds.
+    pub window: T,
+}
+
+/// The plant of a run: `plant`, replaced by `loaded` from the time `t` of a payload step.
+#[derive(Clone, Copy, Debug)]
+pub struct Plants<'a, Pl, T> {
+    /// The plant at the start.
+    pub plant: &'a Pl,
+    /// `(t, loaded)`: the plant from `t` on.
+    pub payload: Option<(T, &'a Pl)>,
+}
+
+/// How a run ended: its statistics and, if it stopped early, the step and the error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome<T, const U: usize> {
+    /// The statistics of the steps taken.
+    pub summary: Summary<T, U>,
+    /// `(k, error)` of the step that stopped the run early.
+    pub stop: Option<(u64, Error)>,
+}
+
+/// Runs `controller` on `plants` from `x` over `horizon`, tracking `reference` through `channel`; `observe` sees
+/// every completed step with the controller after it. A measurement that is missing is replaced by the last one
+/// present (the first measurement by the true initial state), so the controller never sees NaN.
 ///
 /// The plant's state has `N = U·P` entries ordered `(y_1, …, y_1^(P−1), y_2, …)`.
+#[allow(clippy::too_many_arguments)]
+pub fn run_with<T, C, Pl, R, Ch, const N: usize, const U: usize, const P: usize>(
+    controller: &mut C,
+    plants: Plants<'_, Pl, T>,
+    reference: &R,
+    mut x: SVector<T, N>,
+    horizon: Horizon<T>,
+    channel: &mut Ch,
+    mut observe: impl FnMut(&Sample<T, N, U>, &C),
+) -> Outcome<T, U>
+where
+    T: Real,
+    C: Tracker<T, P, U>,
+    Pl: Plant<T, N, U>,
+    R: Reference<T, U>,
+    Ch: Channel<T, N, U>,
+{
+    let dt = horizon.dt;
+    let mut statistics = Statistics::<T, U>::new(dt, horizon.steps, horizon.window);
+    let mut measured = SVector::<T, N>::zeros();
+    let mut held = x;
+    let mut applied = SVector::<T, U>::zeros();
+    for k in 0..horizon.steps {
+        let t = T::lit(k as f64) * dt;
+        if channel.measure(t, &x, &mut measured) {
+            held = measured;
+        }
+        let state = SMatrix::<T, P, U>::from_fn(|r, c| held.get(c * P + r).copied().unwrap_or_else(T::zero));
+        let target = Target {
+            trajectory: SMatrix::<T, P, U>::from_fn(|r, c| {
+                reference.derivative(r, t).get(c).copied().unwrap_or_else(T::zero)
+            }),
+            feedforward: reference.derivative(P, t),
+        };
+        let step = match controller.track(&state, &target, dt) {
+            Ok(step) => step,
+            Err(error) => {
+                return Outcome {
+                    summary: statistics.finish(Some(t)),
+                    stop: Some((k, error)),
+                };
+            }
+        };
+        let saturated = channel.actuate(&step.u, &mut applied);
+        let y_d = reference.derivative(0, t);
+        let error = SVector::<T, U>::from_fn(|i, _| x.get(i * P).copied().unwrap_or_else(T::zero) - y_d[i]);
+        statistics.record(
+            t,
+            &error,
+            &step.u,
+            StepFlags {
+                in_deadzone: step.in_deadzone,
+                supervised: step.supervised,
+                projected: step.projected as u64,
+                saturated,
+            },
+        );
+        let trajectory = SMatrix::<T, N, 1>::from_fn(|r, _| target.trajectory.get(r).copied().unwrap_or_else(T::zero));
+        observe(
+            &Sample {
+                k,
+                t,
+                x,
+                measured,
+                y_d,
+                target: (trajectory, target.feedforward),
+                u: step.u,
+                applied,
+                step,
+            },
+            controller,
+        );
+        let plant = match plants.payload {
+            Some((from, loaded)) if t >= from => loaded,
+            _ => plants.plant,
+        };
+        if let Err(error) = try_rk4_step(plant, t, &mut x, &applied, dt) {
+            return Outcome {
+                summary: statistics.finish(Some(t)),
+                stop: Some((k, error)),
+            };
+        }
+    }
+    Outcome {
+        summary: statistics.finish(None),
+        stop: None,
+    }
+}
+
+/// Runs `controller` on `plant` from `x` for `steps` control periods of `dt`, tracking `reference` over the
+/// ideal channel; the last `window` seconds form the tail statistics. `observe` sees every step.
 ///
 /// # Errors
-/// The controller's step errors (a non-finite state means the plant diverged).
+/// The error of the step that stopped the run: the controller's, or the plant step's when the state or the
+/// input left the plant's ranges (the run diverged).
 #[allow(clippy::too_many_arguments)]
 pub fn run<T, C, Pl, R, const N: usize, const U: usize, const P: usize>(
     controller: &mut C,
     plant: &Pl,
     reference: &R,
-    mut x: SVector<T, N>,
+    x: SVector<T, N>,
     dt: T,
     steps: u64,
     window: T,
@@ -83,57 +284,17 @@ where
     Pl: Plant<T, N, U>,
     R: Reference<T, U>,
 {
-    let zero = [T::zero(); U];
-    let mut sum = zero;
-    let mut tail_sum = zero;
-    let mut max_error = zero;
-    let mut peak_u = zero;
-    let mut tail_steps = 0u64;
-    let mut deadzone = 0u64;
-    let mut supervised = 0u64;
-    let tail_start = T::lit(steps as f64) * dt - window;
-    for k in 0..steps {
-        let t = T::lit(k as f64) * dt;
-        let state = SMatrix::<T, P, U>::from_fn(|r, c| x.get(c * P + r).copied().unwrap_or_else(T::zero));
-        let target = Target {
-            trajectory: SMatrix::<T, P, U>::from_fn(|r, c| {
-                reference.derivative(r, t).get(c).copied().unwrap_or_else(T::zero)
-            }),
-            feedforward: reference.derivative(P, t),
-        };
-        let step = controller.track(&state, &target, dt)?;
-        deadzone += u64::from(step.in_deadzone);
-        supervised += u64::from(step.supervised);
-        let y_d = reference.derivative(0, t);
-        let in_tail = t >= tail_start;
-        tail_steps += u64::from(in_tail);
-        for i in 0..U {
-            let e = state[(0, i)] - y_d[i];
-            sum[i] += e * e;
-            max_error[i] = max_error[i].max(e.abs());
-            peak_u[i] = peak_u[i].max(step.u[i].abs());
-            if in_tail {
-                tail_sum[i] += e * e;
-            }
-        }
-        observe(&Sample {
-            t,
-            x,
-            y_d,
-            u: step.u,
-            in_deadzone: step.in_deadzone,
-        });
-        rk4_step(plant, t, &mut x, &step.u, dt);
+    let outcome = run_with(
+        controller,
+        Plants { plant, payload: None },
+        reference,
+        x,
+        Horizon { dt, steps, window },
+        &mut Ideal,
+        |sample, _| observe(sample),
+    );
+    match outcome.stop {
+        Some((_, error)) => Err(error),
+        None => Ok(outcome.summary),
     }
-    let n = T::lit(steps.max(1) as f64);
-    let tail_n = T::lit(tail_steps.max(1) as f64);
-    Ok(Summary {
-        rms_error: sum.map(|s| (s / n).sqrt()),
-        max_error,
-        rms_error_tail: tail_sum.map(|s| (s / tail_n).sqrt()),
-        peak_u,
-        deadzone_fraction: T::lit(deadzone as f64) / n,
-        supervisor_interventions: supervised,
-        steps,
-    })
 }

@@ -11,13 +11,16 @@
 //! | initial | c_u uniform in [−12, 12], a_L = a_R = 2 (a_LR = 0), ω = 1, θc = ω c_u | §7 |
 //! | d_0, δ | 0.005, 0.1 | DESIGN.md §5 |
 
-use nalgebra::{Const, SMatrix, U1, U2, Vector1};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, DimMin, DimMul, OMatrix, OVector, SMatrix, U1, U2};
+use nfcore::dims::{ControllerAllocator, dim};
 use nfcore::riccati::subsystem_solutions;
 use nfcore::{
     Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
     Supervisor,
 };
 
+use crate::closed_loop::{Step, Tracker, norms};
 use crate::rng::SplitMix64;
 
 /// The pendulum controller: one subsystem of order 2, 2 inputs with 5 labels each, 25 rules.
@@ -27,19 +30,13 @@ pub type PendulumDesign<T> = Design<T, U1, U2, U2, Const<10>, Const<25>>;
 /// Its learned parameters.
 pub type PendulumParameters<T> = Parameters<T, U1, Const<25>>;
 
-impl<T: Real> crate::closed_loop::Tracker<T, 2, 1> for PendulumController<T> {
-    fn track(
-        &mut self,
-        state: &SMatrix<T, 2, 1>,
-        target: &nfcore::Reference<T, U2, U1>,
-        dt: T,
-    ) -> Result<crate::closed_loop::Step<T, 1>> {
-        let report = self.step(state, target, dt)?;
-        Ok(crate::closed_loop::Step {
-            u: *report.u,
-            in_deadzone: report.in_deadzone,
-            supervised: report.supervisor.intervened(),
-        })
+impl<T: Real> Tracker<T, 2, 1> for PendulumController<T> {
+    fn track(&mut self, state: &SMatrix<T, 2, 1>, target: &nfcore::Reference<T, U2, U1>, dt: T) -> Result<Step<T, 1>> {
+        Ok(Step::of(&self.step(state, target, dt)?))
+    }
+
+    fn norms(&self) -> [[T; 3]; 1] {
+        norms(self.parameters())
     }
 }
 
@@ -55,12 +52,17 @@ pub const DEADZONE: f64 = 0.005;
 pub const DT: f64 = 1e-3;
 /// The run length, s.
 pub const DURATION: f64 = 20.0;
+/// The initial centres c_u are uniform in `[−C_U, C_U]`.
+pub const C_U: f64 = 12.0;
 
-/// The 25-rule base over (θ, θ̇).
+/// The 25-rule base over (θ, θ̇), with fixed (`Const`) or runtime (`Dyn`, with `alloc`) sizes.
 ///
 /// # Errors
 /// None for these values; the constructors' errors are passed on.
-pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U2, Const<10>, Const<25>>> {
+pub fn rule_base_in<T: Real, K: Dim, L: Dim, M: Dim>() -> Result<GridRuleBase<T, K, L, M>>
+where
+    DefaultAllocator: Allocator<K> + Allocator<L> + Allocator<M>,
+{
     let pi = core::f64::consts::PI;
     let spread = T::lit(pi / 12.0);
     let mut labels = [Membership::Gaussian {
@@ -73,22 +75,42 @@ pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U2, Const<10>, Const<25>>>
     GridRuleBase::new(&[0, 1], &[&labels, &labels])
 }
 
-/// The design with deadzone `deadzone` (the paper's setting is [`DEADZONE`]).
+/// The rule base with fixed sizes.
 ///
 /// # Errors
-/// [`nfcore::Error::Infeasible`] if ρ were infeasible; none for these values.
-pub fn design<T: Real>(deadzone: T) -> Result<PendulumDesign<T>> {
-    let alpha = SMatrix::<T, 2, 1>::new(T::lit(ALPHA[0]), T::lit(ALPHA[1]));
-    let riccati = subsystem_solutions(&alpha, &(nalgebra::Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
+/// None for these values.
+pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U2, Const<10>, Const<25>>> {
+    rule_base_in()
+}
+
+/// The design with deadzone `deadzone` (the paper's setting is [`DEADZONE`]), with fixed or runtime sizes.
+///
+/// # Errors
+/// [`nfcore::Error::Dimension`] for fixed sizes other than the pendulum's; none otherwise.
+pub fn design_in<T, N, P, K, L, M>(deadzone: T) -> Result<Design<T, N, P, K, L, M>>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: DimMin<P, Output = P>,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let (n, p) = (dim::<N>("subsystems", 1)?, dim::<P>("order", 2)?);
+    let alpha = OMatrix::<T, P, N>::from_fn_generic(p, n, |r, _| T::lit(ALPHA[r]));
+    let q = OMatrix::<T, P, P>::identity_generic(p, p) * T::lit(Q);
+    let riccati = subsystem_solutions(&alpha, &q, T::lit(RHO))?;
+    let base = rule_base_in::<T, K, L, M>()?;
     Design::new(
-        Vector1::new(rule_base()?),
+        OVector::<_, N>::from_fn_generic(n, U1, |_, _| base.clone()),
         Shape::TypeIII { b: T::lit(2.0) },
         alpha,
         riccati,
         Gains {
-            centres: Vector1::new(T::lit(1.0 / 0.02)),
-            spreads: Vector1::new(T::lit(1.0 / 0.01)),
-            credits: SMatrix::<T, 1, 1>::new(T::one()),
+            centres: OVector::<T, N>::from_element_generic(n, U1, T::lit(1.0 / 0.02)),
+            spreads: OVector::<T, N>::from_element_generic(n, U1, T::lit(1.0 / 0.01)),
+            credits: OMatrix::<T, N, N>::from_element_generic(n, n, T::one()),
         },
         Settings {
             bounds: Bounds {
@@ -106,18 +128,57 @@ pub fn design<T: Real>(deadzone: T) -> Result<PendulumDesign<T>> {
     )
 }
 
-/// The initial parameters for `seed`: c_u uniform in [−12, 12], ω = 1, θc = ω c_u, θa = a_LR = 0.
+/// The design with the pendulum's fixed sizes.
 ///
 /// # Errors
 /// None for these values.
-pub fn initial_parameters<T: Real>(seed: u64) -> Result<PendulumParameters<T>> {
+pub fn design<T: Real>(deadzone: T) -> Result<PendulumDesign<T>> {
+    design_in(deadzone)
+}
+
+/// The initial parameters for `seed`: c_u uniform in [−12, 12], ω = 1, θc = ω c_u, θa = a_LR = 0.
+///
+/// # Errors
+/// [`nfcore::Error::Dimension`] for fixed sizes other than the pendulum's; none otherwise.
+pub fn initial_parameters_in<T, N, M>(seed: u64) -> Result<Parameters<T, N, M>>
+where
+    T: Real,
+    N: DimMul<N>,
+    M: Dim,
+    DefaultAllocator: Allocator<M, N> + Allocator<M, nalgebra::DimProd<N, N>>,
+{
     let mut rng = SplitMix64::new(seed);
     let omega = [T::one(); 25];
     let mut theta_c = [T::zero(); 25];
     for (c, w) in theta_c.iter_mut().zip(omega.iter()) {
-        *c = *w * T::lit(rng.uniform(-12.0, 12.0));
+        *c = *w * T::lit(rng.uniform(-C_U, C_U));
     }
     Parameters::from_slices(1, 25, &theta_c, &[T::zero(); 25], &omega)
+}
+
+/// The initial parameters with the pendulum's fixed sizes.
+///
+/// # Errors
+/// None for these values.
+pub fn initial_parameters<T: Real>(seed: u64) -> Result<PendulumParameters<T>> {
+    initial_parameters_in(seed)
+}
+
+/// The controller of §7 for `seed` with deadzone `deadzone`, with fixed or runtime sizes.
+///
+/// # Errors
+/// [`nfcore::Error::Dimension`] for fixed sizes other than the pendulum's; none otherwise.
+pub fn controller_in<T, N, P, K, L, M>(deadzone: T, seed: u64) -> Result<Controller<T, N, P, K, L, M>>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: DimMin<P, Output = P>,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    Controller::new(design_in(deadzone)?, initial_parameters_in(seed)?)
 }
 
 /// The controller of §7 for `seed`, with the paper's deadzone.
@@ -125,7 +186,7 @@ pub fn initial_parameters<T: Real>(seed: u64) -> Result<PendulumParameters<T>> {
 /// # Errors
 /// None for these values.
 pub fn controller<T: Real>(seed: u64) -> Result<PendulumController<T>> {
-    Controller::new(design(T::lit(DEADZONE))?, initial_parameters(seed)?)
+    controller_in(T::lit(DEADZONE), seed)
 }
 
 /// The experiment's closed loop: [`DURATION`] s at [`DT`] on the paper's plant from its initial state, tracking
@@ -134,16 +195,14 @@ pub fn controller<T: Real>(seed: u64) -> Result<PendulumController<T>> {
 /// # Errors
 /// The controller's step errors.
 pub fn experiment<T: Real>(controller: &mut PendulumController<T>) -> Result<crate::Summary<T, 1>> {
-    // Rounded to the nearest step (no `f64::round` without std).
-    let steps = (DURATION / DT + 0.5) as u64;
     crate::run(
         controller,
         &nfplants::InvertedPendulum::<T>::default(),
         &nfplants::InvertedPendulum::<T>::reference(),
         nfplants::InvertedPendulum::<T>::initial_state(),
         T::lit(DT),
-        steps,
-        T::lit(5.0),
+        crate::steps(DURATION, DT),
+        T::lit(crate::WINDOW),
         |_| {},
     )
 }

@@ -11,12 +11,16 @@
 //! | initial | c_u uniform in (−50, 50); ω by minimum-norm least squares against the nominal G0 at 32 points over one 8 s period of (60); θc = ω_ii c_u | §6.2, §7 |
 //! | d_0, δ | 0.01 (and 0.5 for Fig. 12's second run), 0.02 | DESIGN.md §5 |
 
-use nalgebra::{Const, Matrix2, SMatrix, U2, U4, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, DimMin, DimMul, OMatrix, OVector, SMatrix, U1, U2, U4};
+use nfcore::dims::{ControllerAllocator, dim};
 use nfcore::riccati::subsystem_solutions;
 use nfcore::{
     Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
     Supervisor,
 };
+
+use crate::closed_loop::{Step, Tracker, norms};
 
 /// The robot controller: two subsystems of order 2, 4 inputs with 4 labels each, 256 rules.
 pub type RobotController<T> = Controller<T, U2, U2, U4, Const<16>, Const<256>>;
@@ -25,19 +29,13 @@ pub type RobotDesign<T> = Design<T, U2, U2, U4, Const<16>, Const<256>>;
 /// Its learned parameters.
 pub type RobotParameters<T> = Parameters<T, U2, Const<256>>;
 
-impl<T: Real> crate::closed_loop::Tracker<T, 2, 2> for RobotController<T> {
-    fn track(
-        &mut self,
-        state: &SMatrix<T, 2, 2>,
-        target: &nfcore::Reference<T, U2, U2>,
-        dt: T,
-    ) -> Result<crate::closed_loop::Step<T, 2>> {
-        let report = self.step(state, target, dt)?;
-        Ok(crate::closed_loop::Step {
-            u: *report.u,
-            in_deadzone: report.in_deadzone,
-            supervised: report.supervisor.intervened(),
-        })
+impl<T: Real> Tracker<T, 2, 2> for RobotController<T> {
+    fn track(&mut self, state: &SMatrix<T, 2, 2>, target: &nfcore::Reference<T, U2, U2>, dt: T) -> Result<Step<T, 2>> {
+        Ok(Step::of(&self.step(state, target, dt)?))
+    }
+
+    fn norms(&self) -> [[T; 3]; 2] {
+        norms(self.parameters())
     }
 }
 
@@ -57,6 +55,8 @@ pub const DURATION: f64 = 20.0;
 pub const FIT_POINTS: usize = 32;
 /// The period of (60), s.
 pub const PERIOD: f64 = 8.0;
+/// The initial centres c_u are uniform in `(−C_U, C_U)`.
+pub const C_U: f64 = 50.0;
 
 /// The four labels of §7 on one input: NB, NS, PS, PB.
 ///
@@ -71,37 +71,57 @@ pub fn labels<T: Real>() -> Result<[Membership<T>; 4]> {
     ])
 }
 
-/// The 256-rule base over (q1, q̇1, q2, q̇2).
+/// The 256-rule base over (q1, q̇1, q2, q̇2), with fixed (`Const`) or runtime (`Dyn`, with `alloc`) sizes.
 ///
 /// # Errors
 /// None for these values.
-pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U4, Const<16>, Const<256>>> {
+pub fn rule_base_in<T: Real, K: Dim, L: Dim, M: Dim>() -> Result<GridRuleBase<T, K, L, M>>
+where
+    DefaultAllocator: Allocator<K> + Allocator<L> + Allocator<M>,
+{
     let set = labels()?;
     GridRuleBase::new(&[0, 1, 2, 3], &[&set, &set, &set, &set])
 }
 
-/// The symmetric design with deadzone `deadzone`.
+/// The rule base with fixed sizes.
 ///
 /// # Errors
 /// None for these values.
-pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
-    let alpha = SMatrix::<T, 2, 2>::from_fn(|r, _| T::lit(ALPHA[r]));
-    let riccati = subsystem_solutions(&alpha, &(Matrix2::identity() * T::lit(Q)), T::lit(RHO))?;
-    let rb = rule_base()?;
+pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U4, Const<16>, Const<256>>> {
+    rule_base_in()
+}
+
+/// The symmetric design with deadzone `deadzone`, with fixed or runtime sizes.
+///
+/// # Errors
+/// [`nfcore::Error::Dimension`] for fixed sizes other than the robot's; none otherwise.
+pub fn design_in<T, N, P, K, L, M>(deadzone: T) -> Result<Design<T, N, P, K, L, M>>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: DimMin<P, Output = P>,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let (n, p) = (dim::<N>("subsystems", 2)?, dim::<P>("order", 2)?);
+    let alpha = OMatrix::<T, P, N>::from_fn_generic(p, n, |r, _| T::lit(ALPHA[r]));
+    let q = OMatrix::<T, P, P>::identity_generic(p, p) * T::lit(Q);
+    let riccati = subsystem_solutions(&alpha, &q, T::lit(RHO))?;
+    let base = rule_base_in::<T, K, L, M>()?;
+    // R_1 = blockdiag(0.005 I, 3000 I, 2000 I), R_2 = blockdiag(0.005 I, 2000 I, 3000 I): row i is ω_i·'s gain.
+    let credits =
+        OMatrix::<T, N, N>::from_fn_generic(n, n, |r, c| T::lit(if r == c { 1.0 / 3000.0 } else { 1.0 / 2000.0 }));
     Design::new(
-        Vector2::new(rb.clone(), rb),
+        OVector::<_, N>::from_fn_generic(n, U1, |_, _| base.clone()),
         Shape::TypeIII { b: T::lit(2.0) },
         alpha,
         riccati,
         Gains {
-            centres: Vector2::new(T::lit(1.0 / 0.005), T::lit(1.0 / 0.005)),
-            spreads: Vector2::new(T::one(), T::one()),
-            credits: Matrix2::new(
-                T::lit(1.0 / 3000.0),
-                T::lit(1.0 / 2000.0),
-                T::lit(1.0 / 2000.0),
-                T::lit(1.0 / 3000.0),
-            ),
+            centres: OVector::<T, N>::from_element_generic(n, U1, T::lit(1.0 / 0.005)),
+            spreads: OVector::<T, N>::from_element_generic(n, U1, T::one()),
+            credits,
         },
         Settings {
             bounds: Bounds {
@@ -119,22 +139,28 @@ pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
     )
 }
 
+/// The symmetric design with the robot's fixed sizes.
+///
+/// # Errors
+/// None for these values.
+pub fn design<T: Real>(deadzone: T) -> Result<RobotDesign<T>> {
+    design_in(deadzone)
+}
+
 /// The experiment's closed loop: [`DURATION`] s at [`DT`] on the paper's plant from its initial state, tracking
 /// its reference, with the statistics of the last 5 s.
 ///
 /// # Errors
 /// The controller's step errors.
 pub fn experiment<T: Real>(controller: &mut RobotController<T>) -> Result<crate::Summary<T, 2>> {
-    // Rounded to the nearest step (no `f64::round` without std).
-    let steps = (DURATION / DT + 0.5) as u64;
     crate::run(
         controller,
         &nfplants::TwoLinkRobot::<T>::default(),
         &nfplants::TwoLinkRobot::<T>::reference(),
         nfplants::TwoLinkRobot::<T>::initial_state(),
         T::lit(DT),
-        steps,
-        T::lit(5.0),
+        crate::steps(DURATION, DT),
+        T::lit(crate::WINDOW),
         |_| {},
     )
 }
@@ -151,7 +177,16 @@ mod initial {
     ///
     /// # Errors
     /// The fit's errors; none for these values.
-    pub fn fitted_credits<T: Real>(design: &RobotDesign<T>) -> Result<CreditFit<T, U2, Const<256>>> {
+    pub fn fitted_credits<T, N, P, K, L, M>(design: &Design<T, N, P, K, L, M>) -> Result<CreditFit<T, N, M>>
+    where
+        T: Real,
+        N: DimMul<N>,
+        P: Dim,
+        K: Dim,
+        L: Dim,
+        M: Dim,
+        DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+    {
         let nominal = TwoLinkRobot::<T>::nominal();
         let reference = TwoLinkRobot::<T>::reference();
         let mut states = Vec::with_capacity(FIT_POINTS * 4);
@@ -177,17 +212,58 @@ mod initial {
     ///
     /// # Errors
     /// The fit's errors; none for these values.
-    pub fn initial_parameters<T: Real>(design: &RobotDesign<T>, seed: u64) -> Result<RobotParameters<T>> {
+    pub fn initial_parameters_in<T, N, P, K, L, M>(
+        design: &Design<T, N, P, K, L, M>,
+        seed: u64,
+    ) -> Result<Parameters<T, N, M>>
+    where
+        T: Real,
+        N: DimMul<N>,
+        P: Dim,
+        K: Dim,
+        L: Dim,
+        M: Dim,
+        DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+    {
         let fit = fitted_credits(design)?;
+        let (n, m) = (design.subsystems(), design.rules());
+        let zeros = alloc::vec![T::zero(); n * m];
+        let mut params = Parameters::from_slices(n, m, &zeros, &zeros, fit.omega.as_slice())?;
         let mut rng = SplitMix64::new(seed);
-        let mut params = Parameters::from_slices(2, 256, &[T::zero(); 512], &[T::zero(); 512], fit.omega.as_slice())?;
-        for i in 0..2 {
-            for j in 0..256 {
-                let omega = params.omega[(j, i * 2 + i)];
-                params.theta_c[(j, i)] = omega * T::lit(rng.uniform(-50.0, 50.0));
+        for i in 0..n {
+            for j in 0..m {
+                let omega = params.omega[(j, i * n + i)];
+                params.theta_c[(j, i)] = omega * T::lit(rng.uniform(-C_U, C_U));
             }
         }
         Ok(params)
+    }
+
+    /// The initial parameters with the robot's fixed sizes.
+    ///
+    /// # Errors
+    /// The fit's errors; none for these values.
+    pub fn initial_parameters<T: Real>(design: &RobotDesign<T>, seed: u64) -> Result<RobotParameters<T>> {
+        initial_parameters_in(design, seed)
+    }
+
+    /// The controller of §7 for `seed` with deadzone `deadzone`, with fixed or runtime sizes.
+    ///
+    /// # Errors
+    /// [`nfcore::Error::Dimension`] for fixed sizes other than the robot's; none otherwise.
+    pub fn controller_in<T, N, P, K, L, M>(deadzone: T, seed: u64) -> Result<Controller<T, N, P, K, L, M>>
+    where
+        T: Real,
+        N: DimMul<N>,
+        P: DimMin<P, Output = P>,
+        K: Dim,
+        L: Dim,
+        M: Dim,
+        DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+    {
+        let design = design_in(deadzone)?;
+        let params = initial_parameters_in(&design, seed)?;
+        Controller::new(design, params)
     }
 
     /// The controller of §7 for `seed` with deadzone `deadzone`.
@@ -195,11 +271,9 @@ mod initial {
     /// # Errors
     /// None for these values.
     pub fn controller<T: Real>(deadzone: T, seed: u64) -> Result<RobotController<T>> {
-        let design = design(deadzone)?;
-        let params = initial_parameters(&design, seed)?;
-        Controller::new(design, params)
+        controller_in(deadzone, seed)
     }
 }
 
 #[cfg(feature = "alloc")]
-pub use initial::{controller, fitted_credits, initial_parameters};
+pub use initial::{controller, controller_in, fitted_credits, initial_parameters, initial_parameters_in};
