@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 import pickle
 
 import numpy as np
@@ -53,7 +54,7 @@ def test_robot_decomposition_and_nominal_model(rng: np.random.Generator) -> None
     assert ref[0].tolist() == pytest.approx([math.pi / 12 * math.sin(w), math.pi / 12 * w * math.cos(w),
                                              -math.pi / 12 * w * w * math.sin(w)], rel=1e-14)
     assert repr(pickle.loads(pickle.dumps(robot))) == repr(robot)
-    assert (robot.n_states, robot.n_inputs, robot.relative_degree) == (4, 2, 2)
+    assert (robot.states, robot.subsystems, robot.order) == (4, 2, 2)
 
 
 def pendulum_57(t: float, x: np.ndarray, u: float) -> np.ndarray:
@@ -111,3 +112,68 @@ def test_plant_arguments_are_checked() -> None:
     with pytest.raises(nf.DesignError, match="m2"):
         nf.TwoLinkRobot(m2=-1.0)
     assert repr(pickle.loads(pickle.dumps(pendulum))) == repr(pendulum)
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "name"),
+    [
+        (lambda: nf.InvertedPendulum().step(0.0, [math.nan, 0.0], [0.0], 1e-3), nf.NonFiniteError, "x"),
+        (lambda: nf.InvertedPendulum().step(0.0, [0.0, math.inf], [0.0], 1e-3), nf.NonFiniteError, "x"),
+        (lambda: nf.InvertedPendulum().step(0.0, [0.1, 0.0], [math.nan], 1e-3), nf.NonFiniteError, "u"),
+        (lambda: nf.InvertedPendulum().step(0.0, [0.1, 0.0], [1e200], 1e-3), nf.DesignError, "u"),
+        (lambda: nf.InvertedPendulum().derivative(0.0, [0.1, 0.0], [1e200]), nf.DesignError, "u"),
+        (lambda: nf.TwoLinkRobot().derivative(0.0, [1e300, 0.0, 0.0, 0.0], [0.0, 0.0]), nf.DesignError, "x"),
+        (lambda: nf.TwoLinkRobot().gain([0.0, 0.0, math.nan, 0.0]), nf.NonFiniteError, "x"),
+        (lambda: nf.InvertedPendulum(half_length=5e-324), nf.DesignError, "half_length"),
+        (lambda: nf.TwoLinkRobot(m2=1e308), nf.DesignError, "m2"),
+        (lambda: nf.TwoLinkRobot(j1=math.inf), nf.NonFiniteError, "j1"),
+        (lambda: nf.InvertedPendulum().with_payload(0.0), nf.DesignError, "payload"),
+        (lambda: nf.TwoLinkRobot().perturbed(masses=1e6), nf.DesignError, "masses"),
+        (lambda: nf.InvertedPendulum().perturbed(friction=2.0), nf.DesignError, "friction"),
+    ],
+)
+def test_plants_are_finite_in_finite_out(call: Any, error: type[Exception], name: str) -> None:
+    # Each of these used to return NaN or infinity silently; now each raises, naming the argument.
+    with pytest.raises(error, match=f"`{name}`"):
+        call()
+
+
+def test_every_result_within_the_ranges_is_finite(rng: np.random.Generator) -> None:
+    # States up to 1e6, inputs up to 1e9 in magnitude, extreme but valid parameters: finite results.
+    plants = [
+        nf.InvertedPendulum(g=1e3, cart_mass=1e-6, pole_mass=1e6, half_length=1e-6, disturbance_amplitude=1e6),
+        nf.TwoLinkRobot(l1=1e6, l2=2e-6, j1=1e-6, j2=1e6, m1=1e-6, m2=1e6, g=1e3),
+    ]
+    for plant in plants:
+        for _ in range(200):
+            x = rng.choice([-1e6, 1e6, 0.0, 1.0], size=plant.states) * rng.uniform(0, 1, size=plant.states)
+            u = rng.choice([-1e9, 1e9, 0.0], size=plant.subsystems)
+            assert np.isfinite(plant.derivative(0.0, x, u)).all()
+            try:
+                after = plant.step(float(rng.uniform(0, 1e6)), x, u, 1e-3)
+            except nf.DesignError as error:
+                # A step may leave the range the next one accepts: named, never a NaN or an infinity.
+                assert "`x after the step`" in str(error)
+            else:
+                assert np.abs(after).max() <= 1e6
+
+
+def test_perturbations_and_payloads_scale_the_parameters() -> None:
+    robot = nf.TwoLinkRobot().perturbed(masses=2.0, inertias=0.5)
+    base = nf.TwoLinkRobot()
+    # M22 = m2 r2^2 + J2 at any angle.
+    assert robot.inertia([0.0, 0.0])[1, 1] == pytest.approx(2 * 6.35 * 0.8**2 + 0.5 * 5.0, rel=1e-14)
+    loaded = base.with_payload(3.0)
+    assert loaded.inertia([0.0, 0.0])[1, 1] == pytest.approx(3 * 6.35 * 0.8**2 + 5.0, rel=1e-14)
+    pendulum = nf.InvertedPendulum().with_payload(2.0)
+    assert pendulum.pole_mass == pytest.approx(0.2) and pendulum.cart_mass == 1.0
+    assert nf.InvertedPendulum().perturbed(lengths=2.0).half_length == 1.0
+    assert repr(pickle.loads(pickle.dumps(loaded))) == repr(loaded)
+
+
+def test_the_reference_terms_give_the_reference() -> None:
+    for plant in (nf.InvertedPendulum(), nf.TwoLinkRobot()):
+        terms = plant.reference_terms()
+        for t in (0.0, 0.37, 5.2):
+            y = [sum(a * math.sin(w * t) + b * math.cos(w * t) for a, b, w in output) for output in terms]
+            np.testing.assert_allclose(plant.reference(t)[:, 0], y, rtol=0, atol=1e-15)

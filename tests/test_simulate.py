@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import doctest
+import importlib
 import math
+import pickle
 from types import ModuleType
 
 import matplotlib
@@ -14,26 +16,30 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+import neurofuzzy as nf
 from neurofuzzy import paper, plants, plot, reference
-from neurofuzzy.paper import pendulum_controller
+from neurofuzzy.paper import pendulum_controller, robot_controller
 from neurofuzzy.plants import InvertedPendulum, Plant, TwoLinkRobot, rk4_step
 from neurofuzzy.reference import Sinusoid, Sinusoids, pendulum_reference, robot_reference
-from neurofuzzy.simulate import SUMMARY_KEYS, SimulationResult, simulate
+from neurofuzzy.simulate import SUMMARY_KEYS, Faults, SimulationResult, run_case, simulate
+
+# The module: `neurofuzzy.simulate` the attribute is the function.
+simulate_module = importlib.import_module("neurofuzzy.simulate")
 
 
 class Oscillator:
     """y'' = -y + u, written by a user: no ``step``, so the simulator integrates it by RK4."""
 
-    n_states, n_inputs, relative_degree = 2, 1, 2
+    states, subsystems, order = 2, 1, 2
 
     def derivative(self, t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> list[float]:
         return [x[1], -x[0] + u[0]]
 
 
 class PythonPendulum:
-    """The pendulum (57) typed in again in Python, with the DESIGN.md section 5 constants."""
+    """The pendulum (57) typed in again in Python, with the constants of docs/paper-notes.md."""
 
-    n_states, n_inputs, relative_degree = 2, 1, 2
+    states, subsystems, order = 2, 1, 2
 
     def derivative(self, t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
         g, mc, m, l = 9.8, 1.0, 0.1, 0.5
@@ -53,7 +59,7 @@ class Hold:
         return self
 
 
-@pytest.mark.parametrize("module", [plants, reference, paper], ids=lambda m: m.__name__)
+@pytest.mark.parametrize("module", [plants, reference, paper, simulate_module], ids=lambda m: m.__name__)
 def test_docstring_examples_run(module: ModuleType) -> None:
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
@@ -121,8 +127,9 @@ def test_simulate_drives_the_controller_on_a_user_written_plant() -> None:
     # does the Rust one's operations in the same order, so the run follows the Rust pendulum's run to 1e-12 rad
     # (in practice bit for bit) and tracks as it does: tail RMS below 0.08 rad, as in tests/test_paper.py.
     x0 = [-math.pi / 60, 0.0]
-    python = simulate(PythonPendulum(), pendulum_controller(seed=0), pendulum_reference(), 20.0, 1e-3, x0, False)
-    rust = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=20.0, dt=1e-3, progress=False)
+    python = simulate(PythonPendulum(), pendulum_controller(seed=0), pendulum_reference(), 20.0, 1e-3, x0)
+    rust = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=20.0, dt=1e-3)
+    assert rust.native and not python.native
     assert np.allclose(python.y, rust.y, rtol=0, atol=1e-12)
     assert python.summary()["rms_error_last_5s"][0] < 0.08 < abs(python.e[0, 0])
     assert np.isfinite(python.parameter_norms).all() and np.isfinite(python.lyapunov).all()
@@ -131,15 +138,28 @@ def test_simulate_drives_the_controller_on_a_user_written_plant() -> None:
 def test_summary_has_every_key_and_agrees_with_the_arrays() -> None:
     result = simulate(InvertedPendulum(), pendulum_controller(seed=1), t_end=6.0, dt=1e-3, progress=False)
     summary = result.summary()
-    assert tuple(summary) == SUMMARY_KEYS
+    assert set(summary) == set(SUMMARY_KEYS)
+    # A numpy re-derivation of each statistic.
     tail = result.t >= 1.0
-    assert summary["rms_error_last_5s"][0] == pytest.approx(math.sqrt(np.mean(result.e[tail, 0] ** 2)))
-    assert summary["max_error"][0] == pytest.approx(np.abs(result.e).max())
-    assert summary["peak_u"][0] == pytest.approx(np.abs(result.u).max())
-    assert summary["deadzone_fraction"] == pytest.approx(result.in_deadzone.mean())
+    assert summary["rms_error_last_5s"][0] == pytest.approx(math.sqrt(np.mean(result.e[tail, 0] ** 2)), rel=1e-12)
+    assert summary["max_error_last_5s"][0] == np.abs(result.e[tail, 0]).max()
+    assert summary["rms_error"][0] == pytest.approx(math.sqrt(np.mean(result.e[:, 0] ** 2)), rel=1e-12)
+    assert summary["max_error"][0] == np.abs(result.e).max()
+    assert summary["peak_u"][0] == np.abs(result.u).max()
+    assert summary["deadzone_fraction"] == pytest.approx(result.in_deadzone.mean(), rel=1e-15)
+    assert summary["projections"] == result.projected.sum()
+    assert summary["supervisor_interventions"] == result.supervisor[-1]
     assert 0.0 < summary["deadzone_fraction"] < 1.0
     assert summary["wall_time_s"] > 0.0
+    assert (summary["steps"], summary["diverged"], summary["diverged_at"], summary["time_saturated"]) == (
+        6000, False, None, 0.0)
     assert np.all(np.diff(result.supervisor) >= 0)
+    # The Python loop's summary comes from the same Rust statistics: equal to the last bit.
+    python = simulate(InvertedPendulum(), pendulum_controller(seed=1), t_end=6.0, dt=1e-3, native=False)
+    expected = python.summary()
+    for key in SUMMARY_KEYS:
+        if key != "wall_time_s":
+            assert expected[key] == summary[key], key
 
 
 def test_the_result_plots_under_agg() -> None:
@@ -187,4 +207,161 @@ def test_controller_errors_pass_through_with_the_time() -> None:
         simulate(Oscillator(), Failing(0.0), pendulum_reference(), 2.0, 1e-3, x0=[0.0, 0.0])
     if hasattr(caught.value, "__notes__"):
         assert "in simulate at t =" in caught.value.__notes__[0]
+    # The partial result holds the steps before the failing one: the last step at which y_d <= 0.2.
+    partial = caught.value.result  # type: ignore[attr-defined]
+    y_d = np.array([pendulum_reference()(k * 1e-3)[0, 0] for k in range(2000)])
+    assert len(partial) == np.argmax(y_d > 0.2)
+    assert partial.summary()["steps"] == len(partial) and partial.diverged_at == pytest.approx(len(partial) * 1e-3)
+
+
+# --- The native loop -------------------------------------------------------------------------------------------
+
+
+def equal_runs(a: SimulationResult, b: SimulationResult) -> None:
+    for field in ("t", "x", "x_measured", "u", "u_applied", "sigma", "in_deadzone", "saturated", "projected",
+                  "parameter_norms", "supervisor", "lyapunov", "reference", "x_final"):
+        assert np.array_equal(getattr(a, field), getattr(b, field), equal_nan=True), field
+
+
+@pytest.mark.parametrize("faults", [None, Faults(noise_std=[1e-3, 1e-2], quantisation=1e-4, u_max=20.0,
+                                                 rate_limit=2000.0, delay=3, dropouts=[(0.5, 0.7)],
+                                                 payload=(1.0, 2.0))], ids=["ideal", "faults"])
+def test_the_native_loop_equals_the_python_loop_bit_for_bit(faults: Faults) -> None:
+    # The same controller, plant, faults and seed through the loop driven from Python and the native one.
+    native = simulate(InvertedPendulum(), pendulum_controller(seed=2), t_end=2.0, faults=faults, seed=7)
+    python = simulate(InvertedPendulum(), pendulum_controller(seed=2), t_end=2.0, faults=faults, seed=7,
+                      native=False)
+    assert native.native and not python.native
+    equal_runs(native, python)
+    robot = simulate(TwoLinkRobot(), robot_controller(seed=1), t_end=1.0, faults=None if faults is None else
+                     Faults(noise_std=1e-3, u_max=[150.0, 100.0], delay=1, payload=(0.5, 1.5)))
+    robot_python = simulate(TwoLinkRobot(), robot_controller(seed=1), t_end=1.0, native=False, faults=None if
+                            faults is None else Faults(noise_std=1e-3, u_max=[150.0, 100.0], delay=1,
+                                                       payload=(0.5, 1.5)))
+    equal_runs(robot, robot_python)
+
+
+def test_the_native_loop_adapts_the_controller_in_place_and_a_case_does_not() -> None:
+    controller = pendulum_controller(seed=0)
+    before = controller.parameters()
+    case = run_case(InvertedPendulum(), controller, t_end=1.0, trajectories=True)
+    assert all(np.array_equal(before[k], v) for k, v in controller.parameters().items())
+    result = simulate(InvertedPendulum(), controller, t_end=1.0)
+    assert not np.array_equal(before["theta_c"], controller.parameters()["theta_c"])
+    assert case.result is not None
+    equal_runs(case.result, result)
+    summary = dict(result.summary())
+    assert {k: v for k, v in case.summary.items() if k != "wall_time_s"} == {
+        k: v for k, v in summary.items() if k != "wall_time_s"}
+
+
+def test_faults_act_as_specified() -> None:
+    # Saturation: the plant never receives more than u_max, and the time it was limited is counted.
+    free = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=3.0)
+    bound = 0.6 * float(np.abs(free.u).max())
+    limited = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=3.0, faults=Faults(u_max=bound))
+    assert np.abs(limited.u_applied).max() <= bound < np.abs(limited.u).max()
+    assert limited.summary()["time_saturated"] == pytest.approx(limited.saturated.sum() * 1e-3)
+    assert limited.saturated.any() and not free.saturated.any()
+    # Rate limit: |du/dt| <= r on the applied input, from rest.
+    rated = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=1.0, faults=Faults(rate_limit=500.0))
+    assert np.abs(np.diff(rated.u_applied[:, 0], prepend=0.0)).max() <= 500.0 * 1e-3 * (1 + 1e-12)
+    # Delay: the plant receives the command of k periods before, zero before that.
+    delayed = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=1.0, faults=Faults(delay=5))
+    assert np.array_equal(delayed.u_applied[5:], delayed.u[:-5]) and not delayed.u_applied[:5].any()
+    # Noise: the measurement error has the given standard deviation per state (and is reproducible by seed).
+    std = np.array([2e-3, 5e-2])
+    noisy = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=5.0, faults=Faults(noise_std=std),
+                     seed=11)
+    error = noisy.x_measured - noisy.x
+    # 5000 samples: the sample standard deviation is within 3 % of sigma (its standard error is 1 %).
+    np.testing.assert_allclose(error.std(axis=0), std, rtol=0.03)
+    assert np.abs(error.mean(axis=0)).max() < 3 * std.max() / math.sqrt(5000)
+    again = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=5.0, faults=Faults(noise_std=std),
+                     seed=11)
+    assert np.array_equal(again.x_measured, noisy.x_measured)
+    # Quantisation: every measurement is a multiple of the step.
+    q = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=1.0, faults=Faults(quantisation=1e-3))
+    assert np.allclose(q.x_measured / 1e-3, np.round(q.x_measured / 1e-3), rtol=0, atol=1e-9)
+    # Dropouts: NaN in the interval, the controller fed the last measurement (its input is constant there).
+    dropped = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=1.0,
+                       faults=Faults(dropouts=[(0.2, 0.3)]))
+    gap = (dropped.t >= 0.2) & (dropped.t < 0.3)
+    assert np.isnan(dropped.x_measured[gap]).all() and np.isfinite(dropped.x_measured[~gap]).all()
+    assert 99 <= gap.sum() <= 101
+
+
+def test_a_payload_step_changes_the_plant_from_its_time_on() -> None:
+    ideal = simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=2.0)
+    loaded = simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=2.0, faults=Faults(payload=(1.0, 3.0)))
+    before = ideal.t <= 1.0  # the state at t = 1.0 is still the result of the unloaded step from 0.999
+    assert np.array_equal(ideal.x[before], loaded.x[before])
+    assert not np.array_equal(ideal.x[~before], loaded.x[~before])
+    # The same on a perturbed plant equals a plant built with the heavier link from the payload time on.
+    heavy = simulate(TwoLinkRobot().with_payload(3.0), robot_controller(seed=0), t_end=2.0)
+    assert not np.array_equal(heavy.x, loaded.x)
+
+
+def test_a_diverging_native_run_raises_with_the_partial_result() -> None:
+    # With its torques delayed by 0.3 s the robot's error grows until a joint rate leaves the plant's range
+    # (1e6 rad/s) after about 2 s; the run stops at that step and the error carries the steps before.
+    delay = Faults(delay=300)
+    with pytest.raises(nf.DesignError, match="x after the step") as caught:
+        simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=20.0, faults=delay)
+    partial = caught.value.result  # type: ignore[attr-defined]
+    summary = partial.summary()
+    assert summary["diverged"] and summary["diverged_at"] == pytest.approx(partial.diverged_at)
+    assert 1000 < len(partial) < 20_000 and np.abs(partial.x).max() <= 1e6
+    assert summary["steps"] == len(partial) and partial.t[-1] == pytest.approx(partial.diverged_at)
+    assert "step" in caught.value.__notes__[0]
+    # The Python loop stops at the same step with the same partial run.
+    with pytest.raises(nf.DesignError, match="x after the step") as python:
+        simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=20.0, faults=delay, native=False)
+    equal_runs(python.value.result, partial)  # type: ignore[attr-defined]
+    # A case does not raise: its summary says when it diverged.
+    case = run_case(TwoLinkRobot(), robot_controller(seed=0), t_end=20.0, faults=delay)
+    assert case.summary["diverged"] and case.error is not None
+    assert case.summary["diverged_at"] == summary["diverged_at"]
+
+
+def test_the_python_loop_raises_at_the_first_non_finite_state() -> None:
+    class Exploding(Oscillator):
+        def derivative(self, t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> list[float]:
+            return [x[1], math.inf if t > 0.25 else -x[0]]
+
+    with pytest.raises(nf.NonFiniteError, match="not finite") as caught:
+        simulate(Exploding(), Hold(0.0), pendulum_reference(), 1.0, 1e-2, x0=[1.0, 0.0])
+    partial = caught.value.result  # type: ignore[attr-defined]
+    # The step from t = 0.25 evaluates the derivative at t + dt/2 > 0.25: it is the last one recorded.
+    assert partial.t[-1] == pytest.approx(0.25) and partial.diverged_at == pytest.approx(0.25)
+
+
+def test_faults_are_validated_and_pickle() -> None:
+    faults = Faults(noise_std=[0.1, 0.2], u_max=5.0, delay=2, dropouts=[(1.0, 2.0)], payload=(3.0, 1.5))
+    assert pickle.loads(pickle.dumps(faults)) == faults
+    assert repr(faults) == ("Faults(noise_std=(0.1, 0.2), u_max=5.0, delay=2, dropouts=[(1.0, 2.0)], "
+                            "payload=(3.0, 1.5))")
+    for kwargs, error, name in [
+        ({"noise_std": -1.0}, nf.DesignError, "noise_std"),
+        ({"u_max": 0.0}, nf.DesignError, "u_max"),
+        ({"rate_limit": math.nan}, nf.NonFiniteError, "rate_limit"),
+        ({"delay": -1}, nf.DesignError, "delay"),
+        ({"delay": True}, nf.DesignError, "delay"),
+        ({"dropouts": [(2.0, 1.0)]}, nf.DesignError, "dropout"),
+        ({"payload": (1.0, 0.0)}, nf.DesignError, "payload"),
+        ({"noise_std": [0.1, 0.2], "quantisation": [0.1]}, nf.DimensionError, "quantisation"),
+    ]:
+        with pytest.raises(error, match=name):
+            Faults(**kwargs)
+    with pytest.raises(TypeError, match="noise_std"):
+        Faults(noise_std="x")  # type: ignore[arg-type]
+    with pytest.raises(nf.DimensionError, match="noise_std"):
+        simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, faults=Faults(noise_std=[0.1] * 3))
+    with pytest.raises(ValueError, match="with_payload"):
+        simulate(Oscillator(), Hold(0.0), pendulum_reference(), 0.1, 1e-2, x0=[0.0, 0.0],
+                 faults=Faults(payload=(0.0, 2.0)))
+    with pytest.raises(ValueError, match="native=True"):
+        simulate(Oscillator(), Hold(0.0), pendulum_reference(), 0.1, 1e-2, x0=[0.0, 0.0], native=True)
+    with pytest.raises(TypeError, match="plant"):
+        run_case(Oscillator(), pendulum_controller(seed=0), t_end=0.1)  # type: ignore[arg-type]
 

@@ -37,7 +37,7 @@ from neurofuzzy._core import (
 )
 from neurofuzzy.plants import Plant, rk4_step
 from neurofuzzy.reference import Reference, Sinusoid, Sinusoids
-from neurofuzzy.simulate import SimulationResult, simulate
+from neurofuzzy.simulate import CaseResult, Faults, SimulationResult, run_case, simulate
 from neurofuzzy.errors import (
     ConvergenceError,
     DesignError,
@@ -80,4 +80,7 @@ __all__ = [
     "Sinusoids",
     "simulate",
     "SimulationResult",
+    "Faults",
+    "run_case",
+    "CaseResult",
 ]

@@ -5,10 +5,12 @@
     y_i^(p) = f_i(x) + sum_j g_ij(x) u_j + v_i(x, t),     i = 1..n                       (1), (3)
     x = (y_1, y_1', ..., y_1^(p-1), y_2, ...)              n*p state entries, n inputs
 
-Anything with ``n_states``, ``n_inputs``, ``relative_degree`` and ``derivative(t, x, u)`` is a :class:`Plant`;
+Anything with ``states``, ``subsystems``, ``order`` and ``derivative(t, x, u)`` is a :class:`Plant`;
 :func:`simulate <neurofuzzy.simulate.simulate>` integrates it by :func:`rk4_step`. A plant may bring its own
 ``step(t, x, u, dt)`` (one integration step with ``u`` held); the two plants of section 7, implemented in Rust,
-do, and are re-exported here: :class:`InvertedPendulum` (57) and :class:`TwoLinkRobot` (58)-(59).
+do, and are re-exported here: :class:`InvertedPendulum` (57) and :class:`TwoLinkRobot` (58)-(59). They check
+their arguments (finite states within ``1e6``, inputs within ``1e9``, parameters in physical ranges) so that every
+result is finite, and :func:`simulate <neurofuzzy.simulate.simulate>` runs them in a native loop.
 """
 
 from __future__ import annotations
@@ -29,25 +31,25 @@ Stepper = Callable[[float, NDArray[np.float64], NDArray[np.float64], float], Any
 
 @runtime_checkable
 class Plant(Protocol):
-    """A plant of the class (1): ``x' = F(t, x, u)`` with ``n_states = n_inputs * relative_degree``."""
+    """A plant of the class (1): ``x' = F(t, x, u)`` with ``states = subsystems * order``."""
 
     @property
-    def n_states(self) -> int:
+    def states(self) -> int:
         """The number of state entries ``n * p``."""
         ...
 
     @property
-    def n_inputs(self) -> int:
-        """The number of inputs (and outputs) ``n``."""
+    def subsystems(self) -> int:
+        """The number of subsystems ``n``: inputs and outputs."""
         ...
 
     @property
-    def relative_degree(self) -> int:
-        """The relative degree ``p`` of every subsystem."""
+    def order(self) -> int:
+        """The order ``p`` (relative degree) of every subsystem."""
         ...
 
     def derivative(self, t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> ArrayLike:
-        """The state derivative ``F(t, x, u)``, shape ``(n_states,)``."""
+        """The state derivative ``F(t, x, u)``, shape ``(states,)``."""
         ...
 
 
@@ -82,9 +84,9 @@ def rk4_step(plant: Plant, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> N
         The plant.
     t : float
         Time at the start of the step, s.
-    x : array_like, shape (n_states,)
+    x : array_like, shape (states,)
         The state at ``t``.
-    u : array_like, shape (n_inputs,)
+    u : array_like, shape (subsystems,)
         The input held over the step.
     dt : float
         The step, s (``> 0``).
@@ -92,7 +94,7 @@ def rk4_step(plant: Plant, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> N
     Examples
     --------
     >>> class Integrator:  # y'' = u
-    ...     n_states, n_inputs, relative_degree = 2, 1, 2
+    ...     states, subsystems, order = 2, 1, 2
     ...     def derivative(self, t, x, u):
     ...         return [x[1], u[0]]
     >>> rk4_step(Integrator(), 0.0, [0.0, 0.0], [2.0], 0.5).tolist()   # y = t^2, y' = 2t: exact for RK4

@@ -10,12 +10,10 @@ derivatives of every order are exact:
     y(t)     = a sin wt + b cos wt
     y^(k)(t) = w^k (a sin^(k) wt + b cos^(k) wt),   sin' = cos, cos' = -sin
 
-    pendulum (section 7.1):  y_d  = pi/15 sin t + pi/30 cos t
-    robot (60):              q_1d = pi/12 sin(0.5 pi t)
-                             q_2d = 2.5 pi/12 cos(0.5 pi t) + 2.5 pi/24 cos(0.25 pi t)
-
-The same formulas are in the Rust plants (``InvertedPendulum.reference``, ``TwoLinkRobot.reference``), which are
-faster; these Python versions are for references of one's own.
+The paper's two references are defined once, in the Rust plants (``InvertedPendulum.reference``,
+``TwoLinkRobot.reference``, which the native loop of :func:`~neurofuzzy.simulate.simulate` evaluates);
+:func:`pendulum_reference` and :func:`robot_reference` build the same sums here from their terms
+(``reference_terms()``). :class:`Sinusoids` is for references of one's own.
 """
 
 from __future__ import annotations
@@ -27,6 +25,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
+
+from neurofuzzy._core import InvertedPendulum, TwoLinkRobot
 
 __all__ = ["Reference", "Sinusoid", "Sinusoids", "pendulum_reference", "robot_reference"]
 
@@ -125,18 +125,15 @@ class Sinusoids:
         return f"Sinusoids({[list(output) for output in self.terms]!r}, order={self.order})"
 
 
+def _terms(terms: list[list[tuple[float, float, float]]]) -> Sinusoids:
+    return Sinusoids([[Sinusoid(*term) for term in output] for output in terms], order=2)
+
+
 def pendulum_reference() -> Sinusoids:
-    """The pendulum's ``y_d = pi/15 sin t + pi/30 cos t`` of section 7.1, with two derivatives."""
-    return Sinusoids([[Sinusoid(math.pi / 15, math.pi / 30, 1.0)]], order=2)
+    """The pendulum's reference of section 7.1, with two derivatives, from the Rust plant's terms."""
+    return _terms(InvertedPendulum().reference_terms())
 
 
 def robot_reference() -> Sinusoids:
-    """The robot's (60): ``q_1d = pi/12 sin(0.5 pi t)``, ``q_2d = 2.5pi/12 cos(0.5 pi t) + 2.5pi/24 cos(0.25 pi t)``."""
-    half_pi = 0.5 * math.pi
-    return Sinusoids(
-        [
-            [Sinusoid(math.pi / 12, 0.0, half_pi)],
-            [Sinusoid(0.0, 2.5 * math.pi / 12, half_pi), Sinusoid(0.0, 2.5 * math.pi / 24, 0.25 * math.pi)],
-        ],
-        order=2,
-    )
+    """The robot's reference (60), with two derivatives, from the Rust plant's terms."""
+    return _terms(TwoLinkRobot().reference_terms())

@@ -110,10 +110,12 @@ where
         if i >= n {
             return None;
         }
+        // Each ω_ij is a contiguous column: nalgebra's unrolled dot product sums it (a sequential fold over the
+        // 2·256 credits of the robot took as long as the control step).
         let omega = (0..n)
             .filter_map(|j| self.credits(i, j))
-            .flat_map(|c| c.iter())
-            .fold(T::zero(), |acc, &v| acc + v * v);
+            .map(|c| nalgebra::DVectorView::from_slice(c, c.len()).norm_squared())
+            .fold(T::zero(), |acc, v| acc + v);
         Some((
             self.theta_c.column(i).norm(),
             self.theta_a.column(i).norm(),

@@ -14,7 +14,7 @@
 
 use nalgebra::{Const, SMatrix, SVector};
 use nfcore::{Error, Real, Reference as Target, Result};
-use nfplants::{Plant, Reference, try_rk4_step};
+use nfplants::{Plant, Reference, rk4_step_of_valid};
 
 pub use crate::summary::{Statistics, StepFlags, Summary};
 
@@ -37,6 +37,8 @@ pub struct Sample<T, const N: usize, const U: usize> {
     pub u: SVector<T, U>,
     /// The control the plant received over the next period.
     pub applied: SVector<T, U>,
+    /// Whether the actuator limited the control (saturation or rate limit).
+    pub saturated: bool,
     /// The controller's step.
     pub step: Step<T, U>,
 }
@@ -52,6 +54,8 @@ pub struct Step<T, const U: usize> {
     pub in_deadzone: bool,
     /// Whether the supervisor changed Ĝ.
     pub supervised: bool,
+    /// Whether the parameters changed.
+    pub adapted: bool,
     /// Parameter components the projection acted on.
     pub projected: usize,
     /// `V = ½ Σ e_iᵀ P_i e_i`.
@@ -78,6 +82,7 @@ impl<T: Real, const U: usize> Step<T, U> {
             sigma: *report.sigma,
             in_deadzone: report.in_deadzone,
             supervised: report.supervisor.intervened(),
+            adapted: report.adapted,
             projected: report.projected,
             lyapunov: report.lyapunov,
         }
@@ -158,11 +163,13 @@ pub struct Plants<'a, Pl, T> {
     pub payload: Option<(T, &'a Pl)>,
 }
 
-/// How a run ended: its statistics and, if it stopped early, the step and the error.
+/// How a run ended: its statistics, the plant's last state and, if it stopped early, the step and the error.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Outcome<T, const U: usize> {
+pub struct Outcome<T, const N: usize, const U: usize> {
     /// The statistics of the steps taken.
     pub summary: Summary<T, U>,
+    /// The plant's state after the last step completed (the initial state if none did).
+    pub state: SVector<T, N>,
     /// `(k, error)` of the step that stopped the run early.
     pub stop: Option<(u64, Error)>,
 }
@@ -181,7 +188,7 @@ pub fn run_with<T, C, Pl, R, Ch, const N: usize, const U: usize, const P: usize>
     horizon: Horizon<T>,
     channel: &mut Ch,
     mut observe: impl FnMut(&Sample<T, N, U>, &C),
-) -> Outcome<T, U>
+) -> Outcome<T, N, U>
 where
     T: Real,
     C: Tracker<T, P, U>,
@@ -191,6 +198,18 @@ where
 {
     let dt = horizon.dt;
     let mut statistics = Statistics::<T, U>::new(dt, horizon.steps, horizon.window);
+    // The plants do not change during the run: their parameters are checked once, the signals every step.
+    let valid = plants
+        .plant
+        .validate()
+        .and_then(|()| plants.payload.map_or(Ok(()), |(_, loaded)| loaded.validate()));
+    if let Err(error) = valid {
+        return Outcome {
+            summary: statistics.finish(Some(T::zero())),
+            state: x,
+            stop: Some((0, error)),
+        };
+    }
     let mut measured = SVector::<T, N>::zeros();
     let mut held = x;
     let mut applied = SVector::<T, U>::zeros();
@@ -200,23 +219,23 @@ where
             held = measured;
         }
         let state = SMatrix::<T, P, U>::from_fn(|r, c| held.get(c * P + r).copied().unwrap_or_else(T::zero));
+        let (trajectory, feedforward) = reference.target::<P>(t);
         let target = Target {
-            trajectory: SMatrix::<T, P, U>::from_fn(|r, c| {
-                reference.derivative(r, t).get(c).copied().unwrap_or_else(T::zero)
-            }),
-            feedforward: reference.derivative(P, t),
+            trajectory,
+            feedforward,
         };
         let step = match controller.track(&state, &target, dt) {
             Ok(step) => step,
             Err(error) => {
                 return Outcome {
                     summary: statistics.finish(Some(t)),
+                    state: x,
                     stop: Some((k, error)),
                 };
             }
         };
         let saturated = channel.actuate(&step.u, &mut applied);
-        let y_d = reference.derivative(0, t);
+        let y_d = SVector::<T, U>::from_fn(|i, _| target.trajectory.get((0, i)).copied().unwrap_or_else(T::zero));
         let error = SVector::<T, U>::from_fn(|i, _| x.get(i * P).copied().unwrap_or_else(T::zero) - y_d[i]);
         statistics.record(
             t,
@@ -240,6 +259,7 @@ where
                 target: (trajectory, target.feedforward),
                 u: step.u,
                 applied,
+                saturated,
                 step,
             },
             controller,
@@ -248,15 +268,17 @@ where
             Some((from, loaded)) if t >= from => loaded,
             _ => plants.plant,
         };
-        if let Err(error) = try_rk4_step(plant, t, &mut x, &applied, dt) {
+        if let Err(error) = rk4_step_of_valid(plant, t, &mut x, &applied, dt) {
             return Outcome {
                 summary: statistics.finish(Some(t)),
+                state: x,
                 stop: Some((k, error)),
             };
         }
     }
     Outcome {
         summary: statistics.finish(None),
+        state: x,
         stop: None,
     }
 }

@@ -61,6 +61,7 @@ impl<T: Real, const P: usize, const U: usize> Tracker<T, P, U> for Runtime<'_, T
             sigma: SVector::from_fn(|i, _| entry(report.sigma, i)),
             in_deadzone: report.in_deadzone,
             supervised: report.supervisor.intervened(),
+            adapted: report.adapted,
             projected: report.projected,
             lyapunov: report.lyapunov,
         })

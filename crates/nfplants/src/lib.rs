@@ -44,5 +44,5 @@ pub use pendulum::InvertedPendulum;
 pub use perturb::{Perturb, Scaling};
 pub use plant::Plant;
 pub use reference::{Reference, Sinusoid, Sinusoids};
-pub use rk4::{rk4_step, try_rk4_step};
+pub use rk4::{rk4_step, rk4_step_of_valid, try_rk4_step};
 pub use robot::{GravityArm, TwoLinkRobot};

@@ -12,13 +12,27 @@
 //!                          q_2d = 2.5π/12 cos(0.5πt) + 2.5π/24 cos(0.25πt)
 //! ```
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use nfcore::Real;
 
 /// A desired trajectory of `U` outputs with time derivatives of any order.
 pub trait Reference<T: Real, const U: usize> {
     /// The `order`-th time derivative `y_d^(order)(t)` of every output (`order = 0` is `y_d` itself).
     fn derivative(&self, order: usize, t: T) -> SVector<T, U>;
+
+    /// The target of a controller of order `P` at `t`: column `i` of the matrix is `(y_id, …, y_id^(P−1))`, the
+    /// vector holds `y_id^(P)`; the same values as [`derivative`](Reference::derivative), computed at once.
+    fn target<const P: usize>(&self, t: T) -> (SMatrix<T, P, U>, SVector<T, U>) {
+        let mut trajectory = SMatrix::<T, P, U>::zeros();
+        for order in 0..P {
+            for (i, &v) in self.derivative(order, t).iter().enumerate() {
+                if let Some(entry) = trajectory.get_mut((order, i)) {
+                    *entry = v;
+                }
+            }
+        }
+        (trajectory, self.derivative(P, t))
+    }
 
     /// The desired state `x_d(t)`, stacked like the plant's state (`x_d = (x_1d, …, x_nd)`,
     /// `x_id = (y_id, …, y_id^(p-1))`) with `p = N / U`; `x − x_d` is the tracking error `(e_1, …, e_n)`.
@@ -70,7 +84,11 @@ impl<T: Real> Sinusoid<T> {
     /// assert!((y.derivative(2, 0.3) + 4.0 * (0.6_f64).sin()).abs() < 1e-15);
     /// ```
     pub fn derivative(&self, order: usize, t: T) -> T {
-        let (s, c) = (self.frequency * t).sin_cos();
+        self.derivative_from((self.frequency * t).sin_cos(), order)
+    }
+
+    /// The `order`-th derivative from `(sin ωt, cos ωt)`, so that several orders share the trigonometry.
+    fn derivative_from(&self, (s, c): (T, T), order: usize) -> T {
         let (a, b) = (self.sine, self.cosine);
         // The derivatives of (sin, cos) cycle with period 4: (sin, cos) → (cos, −sin) → (−sin, −cos) → …
         let value = match order % 4 {
@@ -105,6 +123,27 @@ impl<T: Real, const K: usize, const U: usize> Reference<T, U> for Sinusoids<T, K
                 sum.iter().fold(T::zero(), |acc, term| acc + term.derivative(order, t))
             })
         })
+    }
+
+    /// One `sin_cos` per term for all orders; each order's sum adds the terms in the same order as
+    /// [`derivative`](Reference::derivative), so the values are equal bit for bit.
+    fn target<const P: usize>(&self, t: T) -> (SMatrix<T, P, U>, SVector<T, U>) {
+        let mut trajectory = SMatrix::<T, P, U>::zeros();
+        let mut feedforward = SVector::<T, U>::zeros();
+        for (i, sum) in self.terms.iter().enumerate() {
+            for term in sum {
+                let trig = (term.frequency * t).sin_cos();
+                for order in 0..P {
+                    if let Some(entry) = trajectory.get_mut((order, i)) {
+                        *entry += term.derivative_from(trig, order);
+                    }
+                }
+                if let Some(entry) = feedforward.get_mut(i) {
+                    *entry += term.derivative_from(trig, P);
+                }
+            }
+        }
+        (trajectory, feedforward)
     }
 }
 
@@ -146,6 +185,20 @@ mod tests {
             let t = 0.37 * f64::from(k);
             let expected = 1.7f64.powi(4) * y.derivative(0, t);
             assert!((y.derivative(4, t) - expected).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_target_equals_the_derivatives_bit_for_bit() {
+        let reference = example();
+        for k in 0..100 {
+            let t = -7.0 + 0.31 * f64::from(k);
+            let (trajectory, feedforward) = reference.target::<3>(t);
+            for order in 0..3 {
+                let d = reference.derivative(order, t);
+                assert_eq!((trajectory[(order, 0)], trajectory[(order, 1)]), (d[0], d[1]));
+            }
+            assert_eq!(feedforward, reference.derivative(3, t));
         }
     }
 

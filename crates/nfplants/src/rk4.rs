@@ -46,7 +46,7 @@ where
 ///
 /// `t` and `dt` must be finite (`dt > 0`), the state entries within ±[`STATE_MAX`](crate::checks::STATE_MAX)
 /// and the inputs within ±[`INPUT_MAX`](crate::checks::INPUT_MAX), and the plant's parameters valid; then the
-/// step's result is finite, and it is checked. On error `x` is unchanged.
+/// step's result is finite; it is checked against the same range. On error `x` is unchanged.
 ///
 /// ```
 /// use nfplants::{InvertedPendulum, try_rk4_step};
@@ -61,9 +61,29 @@ where
 ///
 /// # Errors
 /// [`nfcore::Error::NonFinite`] or [`nfcore::Error::OutOfRange`] naming `t`, `dt`, `x` or `u` (or the
-/// parameter), [`nfcore::Error::NonPositive`] for `dt ≤ 0`, [`nfcore::Error::NonFinite`]`("x after the step")`
-/// if the result is not finite.
+/// parameter), [`nfcore::Error::NonPositive`] for `dt ≤ 0`, and the same naming `x after the step` if the
+/// result leaves the range.
 pub fn try_rk4_step<T, P, const N: usize, const U: usize>(
+    plant: &P,
+    t: T,
+    x: &mut SVector<T, N>,
+    u: &SVector<T, U>,
+    dt: T,
+) -> Result<()>
+where
+    T: Real,
+    P: Plant<T, N, U> + ?Sized,
+{
+    plant.validate()?;
+    rk4_step_of_valid(plant, t, x, u, dt)
+}
+
+/// [`try_rk4_step`] for a plant already validated ([`Plant::validate`], once before a run): checks `t`, `dt`,
+/// `x`, `u` and the result, not the plant's parameters.
+///
+/// # Errors
+/// As [`try_rk4_step`], except for the parameters.
+pub fn rk4_step_of_valid<T, P, const N: usize, const U: usize>(
     plant: &P,
     t: T,
     x: &mut SVector<T, N>,
@@ -81,15 +101,12 @@ where
     }
     bounded("x", x.iter(), STATE_MAX)?;
     bounded("u", u.iter(), INPUT_MAX)?;
-    plant.validate()?;
     let mut next = *x;
     rk4_step(plant, t, &mut next, u, dt);
-    if next.iter().all(|v| v.is_finite()) {
-        *x = next;
-        Ok(())
-    } else {
-        Err(Error::NonFinite("x after the step"))
-    }
+    // The result stays in the range the next step accepts: a run that leaves it stops at the step that did.
+    bounded("x after the step", next.iter(), STATE_MAX)?;
+    *x = next;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -121,7 +138,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn a_checked_pendulum_step_within_the_ranges_is_finite(
+        fn a_pendulum_step_within_the_ranges_is_finite(
             (g, mc, m, l) in (0.0..=1e3f64, physical(), physical(), physical()),
             x in proptest::array::uniform2(signed(STATE_MAX)),
             u in signed(INPUT_MAX),
@@ -129,12 +146,17 @@ mod tests {
         ) {
             let plant = InvertedPendulum { g, cart_mass: mc, pole_mass: m, half_length: l, disturbance_amplitude: 1e6 };
             let mut state = Vector2::from(x);
-            prop_assert_eq!(try_rk4_step(&plant, t, &mut state, &Vector1::new(u), 1e-3), Ok(()));
-            prop_assert!(state.iter().all(|v| v.is_finite()));
+            rk4_step(&plant, t, &mut state, &Vector1::new(u), 1e-3);
+            prop_assert!(state.iter().all(|v| v.is_finite()), "{:?}", state);
+            let mut checked = Vector2::from(x);
+            match try_rk4_step(&plant, t, &mut checked, &Vector1::new(u), 1e-3) {
+                Ok(()) => prop_assert_eq!(checked, state),
+                Err(e) => prop_assert!(matches!(e, Error::OutOfRange { name: "x after the step", .. }), "{:?}", e),
+            }
         }
 
         #[test]
-        fn a_checked_robot_step_within_the_ranges_is_finite(
+        fn a_robot_step_within_the_ranges_is_finite(
             (l1, l2, r1, r2) in (physical(), physical(), physical(), physical()),
             (j1, j2, m1, m2) in (physical(), physical(), physical(), physical()),
             x in proptest::array::uniform4(signed(STATE_MAX)),
@@ -148,7 +170,13 @@ mod tests {
                 ..TwoLinkRobot::default()
             };
             let mut state = Vector4::from(x);
-            prop_assert_eq!(try_rk4_step(&plant, 0.5, &mut state, &Vector2::from(u), 1e-3), Ok(()));
+            rk4_step(&plant, 0.5, &mut state, &Vector2::from(u), 1e-3);
+            prop_assert!(state.iter().all(|v| v.is_finite()), "{:?}", state);
+            let mut checked = Vector4::from(x);
+            match try_rk4_step(&plant, 0.5, &mut checked, &Vector2::from(u), 1e-3) {
+                Ok(()) => prop_assert_eq!(checked, state),
+                Err(e) => prop_assert!(matches!(e, Error::OutOfRange { name: "x after the step", .. }), "{:?}", e),
+            }
         }
     }
 

@@ -357,15 +357,7 @@ impl Controller {
         };
         let parameters = from_core(Parameters::from_slices(n, m, &theta_c, &theta_a, &omega))?;
         let core = from_core(CoreController::new(design, parameters))?;
-        Ok(Self {
-            core,
-            x: DMatrix::zeros(p, n),
-            reference_rows: vec![0.0; n * (p + 1)],
-            reference: Reference {
-                trajectory: DMatrix::zeros(p, n),
-                feedforward: DVector::zeros(n),
-            },
-        })
+        Ok(Self::from_core(core))
     }
 
     /// The number of subsystems ``n``.
@@ -867,8 +859,27 @@ fn unit_credits(n: usize, m: usize) -> Vec<f64> {
 }
 
 impl Controller {
+    /// The controller wrapping `core`, with its step buffers.
+    pub(crate) fn from_core(core: CoreController) -> Self {
+        let (n, p) = (core.design().subsystems(), core.design().order());
+        Self {
+            core,
+            x: DMatrix::zeros(p, n),
+            reference_rows: vec![0.0; n * (p + 1)],
+            reference: Reference {
+                trajectory: DMatrix::zeros(p, n),
+                feedforward: DVector::zeros(n),
+            },
+        }
+    }
+
     /// The nfcore controller.
     pub(crate) fn core(&self) -> &CoreController {
         &self.core
+    }
+
+    /// The nfcore controller, to run in a native loop.
+    pub(crate) fn core_mut(&mut self) -> &mut CoreController {
+        &mut self.core
     }
 }

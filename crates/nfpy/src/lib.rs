@@ -12,6 +12,8 @@
 //! - [`controller`] binds the design and the `Controller` with its `StepResult`;
 //! - [`init`] binds `fit_credits`;
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
+//! - [`paper`] binds nfpaper's setups of section 7;
+//! - [`simulation`] binds the faults, the native closed loop and the summary of nfpaper;
 //! - [`error`] bridges [`nfcore::Error`] to Python exceptions.
 // The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
 // blocks are Python and their brackets are Python lists, not Rust code blocks and intra-doc links.
@@ -25,9 +27,11 @@ pub mod error;
 pub mod fsrca;
 pub mod init;
 pub mod membership;
+pub mod paper;
 pub mod plants;
 pub mod riccati;
 pub mod rule_base;
+pub mod simulation;
 
 /// Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead.
 #[pymodule]
@@ -48,5 +52,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(init::fit_credits, m)?)?;
     m.add_class::<plants::InvertedPendulum>()?;
     m.add_class::<plants::TwoLinkRobot>()?;
+    simulation::register(m)?;
+    paper::register(m)?;
     Ok(())
 }

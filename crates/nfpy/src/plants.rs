@@ -1,7 +1,7 @@
 //! The paper's plants, mirroring `nfplants`: the inverted pendulum (57) and the two-link robot (58)-(60).
 
 use nalgebra::{Matrix2, SMatrix, SVector};
-use nfplants::{Plant, Reference};
+use nfplants::{Perturb, Plant, Reference, Scaling};
 use numpy::{PyArray1, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -42,6 +42,20 @@ fn reference_rows<'py, R: Reference<f64, U>, const U: usize>(
     to_array(py, &[U, p + 1], values)
 }
 
+/// The terms of a sum-of-sinusoids reference: per output, `(sine, cosine, frequency)` of each term.
+fn terms<const K: usize, const U: usize>(reference: &nfplants::Sinusoids<f64, K, U>) -> Vec<Vec<(f64, f64, f64)>> {
+    reference
+        .terms
+        .iter()
+        .map(|sum| {
+            sum.iter()
+                .filter(|s| *s != &nfplants::Sinusoid::zero())
+                .map(|s| (s.sine, s.cosine, s.frequency))
+                .collect()
+        })
+        .collect()
+}
+
 /// A finite time argument.
 fn time(t: f64) -> PyResult<f64> {
     if t.is_finite() {
@@ -51,7 +65,7 @@ fn time(t: f64) -> PyResult<f64> {
     }
 }
 
-/// One RK4 step with checks: `dt > 0` and finite inputs.
+/// One checked RK4 step (`nfplants::try_rk4_step`): finite-in, finite-out, named errors.
 fn rk4<P: Plant<f64, N, U>, const N: usize, const U: usize>(
     plant: &P,
     t: f64,
@@ -59,17 +73,52 @@ fn rk4<P: Plant<f64, N, U>, const N: usize, const U: usize>(
     u: &Bound<'_, PyAny>,
     dt: f64,
 ) -> PyResult<SVector<f64, N>> {
-    let t = time(t)?;
     let mut x = vector::<N>(x, "x")?;
     let u = vector::<U>(u, "u")?;
-    if !dt.is_finite() {
-        return Err(error::non_finite("dt"));
-    }
-    if dt <= 0.0 {
-        return Err(error::design(format!("`dt` = {dt} must be strictly positive")));
-    }
-    nfplants::rk4_step(plant, t, &mut x, &u, dt);
+    from_core(nfplants::try_rk4_step(plant, t, &mut x, &u, dt))?;
     Ok(x)
+}
+
+/// A state argument: finite, within ±`nfplants::checks::STATE_MAX`.
+fn state<const N: usize>(x: &Bound<'_, PyAny>) -> PyResult<SVector<f64, N>> {
+    let x = vector::<N>(x, "x")?;
+    from_core(bounded("x", &x, nfplants::checks::STATE_MAX))?;
+    Ok(x)
+}
+
+/// An input argument: finite, within ±`nfplants::checks::INPUT_MAX`.
+fn input<const U: usize>(u: &Bound<'_, PyAny>) -> PyResult<SVector<f64, U>> {
+    let u = vector::<U>(u, "u")?;
+    from_core(bounded("u", &u, nfplants::checks::INPUT_MAX))?;
+    Ok(u)
+}
+
+/// `Ok` if every entry of `values` is within ±`max`.
+fn bounded<const N: usize>(name: &'static str, values: &SVector<f64, N>, max: f64) -> nfcore::Result<()> {
+    for &value in values.iter() {
+        if !value.is_finite() {
+            return Err(nfcore::Error::NonFinite(name));
+        }
+        if value.abs() > max {
+            return Err(nfcore::Error::OutOfRange {
+                name,
+                value,
+                min: -max,
+                max,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The scaling factors of a perturbation.
+fn scaling(masses: f64, lengths: f64, inertias: f64, friction: f64) -> Scaling<f64> {
+    Scaling {
+        masses,
+        lengths,
+        inertias,
+        friction,
+    }
 }
 
 /// The inverted pendulum on a cart of section 7.1, equation (57): ``n = 1``, ``p = 2``, state ``(theta,
@@ -77,21 +126,22 @@ fn rk4<P: Plant<f64, N, U>, const N: usize, const U: usize>(
 ///
 /// Parameters
 /// ----------
-/// g : float
-///     Gravitational acceleration in m/s^2, ``>= 0``.
-/// cart_mass : float
-///     ``m_c`` in kg, ``> 0``.
-/// pole_mass : float
-///     ``m`` in kg, ``> 0``.
-/// half_length : float
-///     ``l`` in m, ``> 0``.
-/// disturbance_amplitude : float
-///     The disturbance ``v = amplitude sin t`` in rad/s^2 (0 disables it).
+/// g : float, optional
+///     Gravitational acceleration in m/s^2, in ``[0, 1e3]``; default the paper's 9.8.
+/// cart_mass : float, optional
+///     ``m_c`` in kg, in ``[1e-6, 1e6]``; default 1.
+/// pole_mass : float, optional
+///     ``m`` in kg, in ``[1e-6, 1e6]``; default 0.1.
+/// half_length : float, optional
+///     ``l`` in m, in ``[1e-6, 1e6]``; default 0.5.
+/// disturbance_amplitude : float, optional
+///     The disturbance ``v = amplitude sin t`` in rad/s^2, ``|amplitude| <= 1e6`` (0 disables it); default 0.5.
 ///
 /// Raises
 /// ------
 /// DesignError
-///     If a mass or length is not positive or ``g < 0``.
+///     If a parameter is outside its range (the ranges keep (57) finite; states must stay within ``1e6`` and
+///     inputs within ``1e9`` in magnitude).
 /// NonFiniteError
 ///     If a parameter is NaN or infinite.
 ///
@@ -107,44 +157,102 @@ fn rk4<P: Plant<f64, N, U>, const N: usize, const U: usize>(
 /// --------
 /// >>> from neurofuzzy import InvertedPendulum
 /// >>> plant = InvertedPendulum()
-/// >>> plant.n_states, plant.n_inputs, plant.relative_degree
+/// >>> plant.states, plant.subsystems, plant.order
 /// (2, 1, 2)
 /// >>> plant.derivative(0.0, [0.0, 1.0], [0.0]).tolist()
 /// [1.0, 0.0]
 #[pyclass(module = "neurofuzzy", frozen)]
 pub struct InvertedPendulum(nfplants::InvertedPendulum<f64>);
 
+impl InvertedPendulum {
+    /// The nfplants pendulum.
+    pub(crate) fn plant(&self) -> nfplants::InvertedPendulum<f64> {
+        self.0
+    }
+}
+
+impl TwoLinkRobot {
+    /// The nfplants robot.
+    pub(crate) fn plant(&self) -> nfplants::TwoLinkRobot<f64> {
+        self.plant
+    }
+}
+
 #[pymethods]
 impl InvertedPendulum {
     #[new]
-    #[pyo3(signature = (g = 9.8, cart_mass = 1.0, pole_mass = 0.1, half_length = 0.5, disturbance_amplitude = 0.5))]
-    fn new(g: f64, cart_mass: f64, pole_mass: f64, half_length: f64, disturbance_amplitude: f64) -> PyResult<Self> {
+    #[pyo3(signature = (g = None, cart_mass = None, pole_mass = None, half_length = None, disturbance_amplitude = None))]
+    fn new(
+        g: Option<f64>,
+        cart_mass: Option<f64>,
+        pole_mass: Option<f64>,
+        half_length: Option<f64>,
+        disturbance_amplitude: Option<f64>,
+    ) -> PyResult<Self> {
+        let paper = nfplants::InvertedPendulum::<f64>::default();
         let plant = nfplants::InvertedPendulum {
-            g,
-            cart_mass,
-            pole_mass,
-            half_length,
-            disturbance_amplitude,
+            g: g.unwrap_or(paper.g),
+            cart_mass: cart_mass.unwrap_or(paper.cart_mass),
+            pole_mass: pole_mass.unwrap_or(paper.pole_mass),
+            half_length: half_length.unwrap_or(paper.half_length),
+            disturbance_amplitude: disturbance_amplitude.unwrap_or(paper.disturbance_amplitude),
         };
         from_core(plant.validate())?;
         Ok(Self(plant))
     }
 
+    /// The same pendulum with its masses (``m_c``, ``m``) and half-length ``l`` scaled; (57) has no separate
+    /// inertia or friction, so those factors must be 1.
+    ///
+    /// Parameters
+    /// ----------
+    /// masses, lengths, inertias, friction : float
+    ///     Scaling factors in ``[1e-3, 1e3]``. Default 1.
+    ///
+    /// Returns
+    /// -------
+    /// InvertedPendulum
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If a factor or a scaled parameter is out of range (the message names it).
+    #[pyo3(signature = (*, masses = 1.0, lengths = 1.0, inertias = 1.0, friction = 1.0))]
+    fn perturbed(&self, masses: f64, lengths: f64, inertias: f64, friction: f64) -> PyResult<Self> {
+        Ok(Self(from_core(
+            self.0.scaled(&scaling(masses, lengths, inertias, friction)),
+        )?))
+    }
+
+    /// The same pendulum with ``factor`` times the pole mass ``m``: the payload of a robustness run.
+    ///
+    /// Parameters
+    /// ----------
+    /// factor : float
+    ///     In ``[1e-3, 1e3]``.
+    ///
+    /// Returns
+    /// -------
+    /// InvertedPendulum
+    fn with_payload(&self, factor: f64) -> PyResult<Self> {
+        Ok(Self(from_core(self.0.with_payload(factor))?))
+    }
+
     /// The number of state entries, 2.
     #[getter]
-    fn n_states(&self) -> usize {
+    fn states(&self) -> usize {
         2
     }
 
-    /// The number of inputs, 1.
+    /// The number of subsystems ``n`` (inputs and outputs), 1.
     #[getter]
-    fn n_inputs(&self) -> usize {
+    fn subsystems(&self) -> usize {
         1
     }
 
-    /// The relative degree ``p``, 2.
+    /// The order ``p`` (the relative degree) of every subsystem, 2.
     #[getter]
-    fn relative_degree(&self) -> usize {
+    fn order(&self) -> usize {
         <nfplants::InvertedPendulum<f64> as Plant<f64, 2, 1>>::RELATIVE_DEGREE
     }
 
@@ -200,9 +308,7 @@ impl InvertedPendulum {
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let dx = self
-            .0
-            .derivative(time(t)?, &vector::<2>(x, "x")?, &vector::<1>(u, "u")?);
+        let dx = self.0.derivative(time(t)?, &state::<2>(x)?, &input::<1>(u)?);
         Ok(to_py(py, &dx))
     }
 
@@ -218,7 +324,7 @@ impl InvertedPendulum {
     /// numpy.ndarray
     ///     Shape ``(1,)``.
     fn drift<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_py(py, &self.0.drift(&vector::<2>(x, "x")?)))
+        Ok(to_py(py, &self.0.drift(&state::<2>(x)?)))
     }
 
     /// The input gain ``G(x)`` of (1).
@@ -233,7 +339,7 @@ impl InvertedPendulum {
     /// numpy.ndarray
     ///     Shape ``(1, 1)``.
     fn gain<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        matrix_to_py(py, &self.0.gain(&vector::<2>(x, "x")?))
+        matrix_to_py(py, &self.0.gain(&state::<2>(x)?))
     }
 
     /// The disturbance ``v(x, t)`` of (1).
@@ -250,7 +356,7 @@ impl InvertedPendulum {
     /// numpy.ndarray
     ///     Shape ``(1,)``.
     fn disturbance<'py>(&self, py: Python<'py>, t: f64, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_py(py, &self.0.disturbance(time(t)?, &vector::<2>(x, "x")?)))
+        Ok(to_py(py, &self.0.disturbance(time(t)?, &state::<2>(x)?)))
     }
 
     /// One classic RK4 step from ``t`` to ``t + dt`` with ``u`` held.
@@ -306,6 +412,16 @@ impl InvertedPendulum {
         reference_rows(py, &nfplants::InvertedPendulum::<f64>::reference(), 2, time(t)?)
     }
 
+    /// The terms of the paper's reference: for each output, ``(sine, cosine, frequency)`` of each sinusoid
+    /// ``sine sin(frequency t) + cosine cos(frequency t)`` summed into it.
+    ///
+    /// Returns
+    /// -------
+    /// list of list of tuple of float
+    fn reference_terms(&self) -> Vec<Vec<(f64, f64, f64)>> {
+        terms(&nfplants::InvertedPendulum::<f64>::reference())
+    }
+
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let p = &self.0;
         let args = PyTuple::new(
@@ -329,24 +445,24 @@ impl InvertedPendulum {
 ///
 /// Parameters
 /// ----------
-/// l1 : float
-///     Length of link 1 in m, ``> 0``.
-/// l2 : float
-///     Length of link 2 in m, ``> 0``.
+/// l1 : float, optional
+///     Length of link 1 in m; default the paper's 2.
+/// l2 : float, optional
+///     Length of link 2 in m; default 1.6.
 /// r1 : float, optional
-///     Mass radius of link 1 in m, ``> 0``; default ``l1 / 2``.
+///     Mass radius of link 1 in m; default ``l1 / 2``.
 /// r2 : float, optional
-///     Mass radius of link 2 in m, ``> 0``; default ``l2 / 2``.
-/// j1 : float
-///     Inertia of joint 1 in kg m^2, ``> 0``.
-/// j2 : float
-///     Inertia of joint 2 in kg m^2, ``> 0``.
-/// m1 : float
-///     Mass of link 1 in kg, ``> 0``.
-/// m2 : float
-///     Mass of link 2 with its load in kg, ``> 0``.
-/// g : float
-///     Gravitational acceleration in m/s^2, ``>= 0``.
+///     Mass radius of link 2 in m; default ``l2 / 2``.
+/// j1 : float, optional
+///     Inertia of joint 1 in kg m^2; default 5.
+/// j2 : float, optional
+///     Inertia of joint 2 in kg m^2; default 5.
+/// m1 : float, optional
+///     Mass of link 1 in kg; default 0.5.
+/// m2 : float, optional
+///     Mass of link 2 with its load in kg; default 6.35.
+/// g : float, optional
+///     Gravitational acceleration in m/s^2, in ``[0, 1e3]``; default 9.8.
 /// friction : bool
 ///     Whether the friction terms ``k sin q'`` of (59) act.
 /// disturbance : bool
@@ -357,7 +473,8 @@ impl InvertedPendulum {
 /// Raises
 /// ------
 /// DesignError
-///     If a length, mass or inertia is not positive or ``g < 0``.
+///     If a parameter is outside its range: lengths, masses and inertias in ``[1e-6, 1e6]`` (the ranges keep
+///     (58)-(59) finite; states must stay within ``1e6`` and inputs within ``1e9`` in magnitude).
 /// NonFiniteError
 ///     If a parameter is NaN or infinite.
 ///
@@ -375,6 +492,7 @@ impl InvertedPendulum {
 /// >>> robot.inertia([0.3, 0.0]).round(3).tolist()
 /// [[26.074, 9.144], [9.144, 9.064]]
 #[pyclass(module = "neurofuzzy", frozen)]
+#[derive(Clone, Copy)]
 pub struct TwoLinkRobot {
     plant: nfplants::TwoLinkRobot<f64>,
     /// The constructor's `g` (the plant's is 0 when gravity is off).
@@ -388,35 +506,39 @@ pub struct TwoLinkRobot {
 impl TwoLinkRobot {
     #[new]
     #[pyo3(signature = (
-        l1 = 2.0, l2 = 1.6, r1 = None, r2 = None, j1 = 5.0, j2 = 5.0, m1 = 0.5, m2 = 6.35, g = 9.8,
+        l1 = None, l2 = None, r1 = None, r2 = None, j1 = None, j2 = None, m1 = None, m2 = None, g = None,
         friction = true, disturbance = true, gravity = true
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        l1: f64,
-        l2: f64,
+        l1: Option<f64>,
+        l2: Option<f64>,
         r1: Option<f64>,
         r2: Option<f64>,
-        j1: f64,
-        j2: f64,
-        m1: f64,
-        m2: f64,
-        g: f64,
+        j1: Option<f64>,
+        j2: Option<f64>,
+        m1: Option<f64>,
+        m2: Option<f64>,
+        g: Option<f64>,
         friction: bool,
         disturbance: bool,
         gravity: bool,
     ) -> PyResult<Self> {
+        let paper = nfplants::TwoLinkRobot::<f64>::default();
+        let (l1, l2) = (l1.unwrap_or(paper.l1), l2.unwrap_or(paper.l2));
+        let g = g.unwrap_or(paper.g);
         let mut plant = nfplants::TwoLinkRobot {
             l1,
             l2,
+            // The paper's mass radii are half the link lengths.
             r1: r1.unwrap_or(0.5 * l1),
             r2: r2.unwrap_or(0.5 * l2),
-            j1,
-            j2,
-            m1,
-            m2,
+            j1: j1.unwrap_or(paper.j1),
+            j2: j2.unwrap_or(paper.j2),
+            m1: m1.unwrap_or(paper.m1),
+            m2: m2.unwrap_or(paper.m2),
             g,
-            ..Default::default()
+            ..paper
         };
         from_core(plant.validate())?;
         if !friction {
@@ -435,6 +557,42 @@ impl TwoLinkRobot {
             disturbance,
             gravity,
         })
+    }
+
+    /// The same robot with its masses, lengths (and mass radii), inertias and friction coefficients scaled.
+    ///
+    /// Parameters
+    /// ----------
+    /// masses, lengths, inertias, friction : float
+    ///     Scaling factors in ``[1e-3, 1e3]``. Default 1.
+    ///
+    /// Returns
+    /// -------
+    /// TwoLinkRobot
+    ///
+    /// Raises
+    /// ------
+    /// DesignError
+    ///     If a factor or a scaled parameter is out of range (the message names it).
+    #[pyo3(signature = (*, masses = 1.0, lengths = 1.0, inertias = 1.0, friction = 1.0))]
+    fn perturbed(&self, masses: f64, lengths: f64, inertias: f64, friction: f64) -> PyResult<Self> {
+        let plant = from_core(self.plant.scaled(&scaling(masses, lengths, inertias, friction)))?;
+        Ok(Self { plant, ..*self })
+    }
+
+    /// The same robot with ``factor`` times the mass ``m2`` of link 2 and its load.
+    ///
+    /// Parameters
+    /// ----------
+    /// factor : float
+    ///     In ``[1e-3, 1e3]``.
+    ///
+    /// Returns
+    /// -------
+    /// TwoLinkRobot
+    fn with_payload(&self, factor: f64) -> PyResult<Self> {
+        let plant = from_core(self.plant.with_payload(factor))?;
+        Ok(Self { plant, ..*self })
     }
 
     /// The nominal model of section 7.2 (``J1 = 4.8``, ``J2 = 5.1``, ``m1 = 0.48``, ``m2 = 6.30``) used for the
@@ -457,19 +615,19 @@ impl TwoLinkRobot {
 
     /// The number of state entries, 4.
     #[getter]
-    fn n_states(&self) -> usize {
+    fn states(&self) -> usize {
         4
     }
 
-    /// The number of inputs, 2.
+    /// The number of subsystems ``n`` (inputs and outputs), 2.
     #[getter]
-    fn n_inputs(&self) -> usize {
+    fn subsystems(&self) -> usize {
         2
     }
 
-    /// The relative degree ``p``, 2.
+    /// The order ``p`` (the relative degree) of every subsystem, 2.
     #[getter]
-    fn relative_degree(&self) -> usize {
+    fn order(&self) -> usize {
         <nfplants::TwoLinkRobot<f64> as Plant<f64, 4, 2>>::RELATIVE_DEGREE
     }
 
@@ -495,9 +653,7 @@ impl TwoLinkRobot {
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let dx = self
-            .plant
-            .derivative(time(t)?, &vector::<4>(x, "x")?, &vector::<2>(u, "u")?);
+        let dx = self.plant.derivative(time(t)?, &state::<4>(x)?, &input::<2>(u)?);
         Ok(to_py(py, &dx))
     }
 
@@ -513,7 +669,7 @@ impl TwoLinkRobot {
     /// numpy.ndarray
     ///     Shape ``(2,)``.
     fn drift<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_py(py, &self.plant.drift(&vector::<4>(x, "x")?)))
+        Ok(to_py(py, &self.plant.drift(&state::<4>(x)?)))
     }
 
     /// The input gain ``G(x) = M(q)^-1``.
@@ -528,7 +684,7 @@ impl TwoLinkRobot {
     /// numpy.ndarray
     ///     Shape ``(2, 2)``.
     fn gain<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        matrix_to_py(py, &self.plant.gain(&vector::<4>(x, "x")?))
+        matrix_to_py(py, &self.plant.gain(&state::<4>(x)?))
     }
 
     /// The disturbance ``v(x, t) = M^-1 d``: friction and torque disturbance as accelerations.
@@ -545,7 +701,7 @@ impl TwoLinkRobot {
     /// numpy.ndarray
     ///     Shape ``(2,)``.
     fn disturbance<'py>(&self, py: Python<'py>, t: f64, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_py(py, &self.plant.disturbance(time(t)?, &vector::<4>(x, "x")?)))
+        Ok(to_py(py, &self.plant.disturbance(time(t)?, &state::<4>(x)?)))
     }
 
     /// One classic RK4 step from ``t`` to ``t + dt`` with ``u`` held.
@@ -601,6 +757,16 @@ impl TwoLinkRobot {
         reference_rows(py, &nfplants::TwoLinkRobot::<f64>::reference(), 2, time(t)?)
     }
 
+    /// The terms of the paper's reference: for each output, ``(sine, cosine, frequency)`` of each sinusoid
+    /// ``sine sin(frequency t) + cosine cos(frequency t)`` summed into it.
+    ///
+    /// Returns
+    /// -------
+    /// list of list of tuple of float
+    fn reference_terms(&self) -> Vec<Vec<(f64, f64, f64)>> {
+        terms(&nfplants::TwoLinkRobot::<f64>::reference())
+    }
+
     /// The inertia matrix ``M(q)`` of (58).
     ///
     /// Parameters
@@ -628,7 +794,7 @@ impl TwoLinkRobot {
     /// -------
     /// float
     fn kinetic_energy(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.plant.kinetic_energy(&vector::<4>(x, "x")?))
+        Ok(self.plant.kinetic_energy(&state::<4>(x)?))
     }
 
     /// The potential energy ``V(q)`` in J, zero with both links horizontal.
@@ -642,7 +808,7 @@ impl TwoLinkRobot {
     /// -------
     /// float
     fn potential_energy(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.plant.potential_energy(&vector::<4>(x, "x")?))
+        Ok(self.plant.potential_energy(&state::<4>(x)?))
     }
 
     /// The total energy ``1/2 q'^T M q' + V(q)`` in J.
@@ -656,7 +822,7 @@ impl TwoLinkRobot {
     /// -------
     /// float
     fn energy(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.plant.energy(&vector::<4>(x, "x")?))
+        Ok(self.plant.energy(&state::<4>(x)?))
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
