@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -10,22 +11,18 @@ import pytest
 from neurofuzzy import paper
 from neurofuzzy.simulate import SimulationResult
 
-# What `cargo run --release -p nfpaper --example reproduce` prints for these setups (tail = RMS of the position
-# error over the last 5 s of 20 s; printed to 4 decimals, the frozen pendulum in full).
-RUST_PENDULUM_TAIL = {0: 0.0486, 1: 0.0661, 2: 0.0739, 3: 0.0519, 4: 0.0596}
-RUST_PENDULUM_FROZEN_TAIL_SEED0 = 4.927089299413771
-RUST_ROBOT_SEED0 = {
-    # d0: (tail joint 1, tail joint 2, supervisor interventions)
-    0.01: (0.0695, 0.1026, 465),
-    0.5: (0.4964, 0.1994, 0),
-}
-# Half a unit in the last printed place, and as much again for the different order of summation of the statistics.
-PRINTED = 1e-4
+SEEDS = range(5)
+WALL = "wall_time_s"
+
+
+def same(summary: dict[str, object], rust: dict[str, object]) -> bool:
+    """Whether two summaries are equal in every statistic, to the last bit (wall time aside)."""
+    return {k: v for k, v in summary.items() if k != WALL} == {k: v for k, v in rust.items() if k != WALL}
 
 
 @pytest.fixture(scope="module")
 def pendulum_runs() -> dict[int, SimulationResult]:
-    return {seed: paper.run_pendulum(seed=seed, progress=False) for seed in RUST_PENDULUM_TAIL}
+    return {seed: paper.run_pendulum(seed=seed, progress=False) for seed in SEEDS}
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +32,7 @@ def pendulum_frozen() -> SimulationResult:
 
 @pytest.fixture(scope="module")
 def robot_runs() -> dict[str, SimulationResult]:
-    # The suite's only three 20 s robot runs.
+    # The suite's only three 20 s robot runs through simulate (the Rust runs they are compared with take as long).
     small, large = paper.ROBOT_DEADZONES
     return {
         "small": paper.run_robot(deadzone=small, seed=0, progress=False),
@@ -48,27 +45,16 @@ def tail(result: SimulationResult, joint: int = 0) -> float:
     return float(result.summary()["rms_error_last_5s"][joint])
 
 
-def test_splitmix64_is_the_reference_generator() -> None:
-    # The first output for seed 0 of Vigna's splitmix64.c.
-    rng = paper.SplitMix64(0)
-    assert rng.next_u64() == 0xE220A8397B1DCDAF
-    samples = [paper.SplitMix64(seed).uniform(-12.0, 12.0) for seed in range(2000)]
-    assert all(-12.0 <= s < 12.0 for s in samples)
-    # The mean of 2000 uniform samples of [-12, 12) has standard deviation 24 / sqrt(12 * 2000) = 0.155.
-    assert abs(np.mean(samples)) < 0.6
-    with pytest.raises(ValueError, match="seed"):
-        paper.SplitMix64(-1)
-
-
 def test_pendulum_controller_starts_from_the_seeded_centres() -> None:
     controller = paper.pendulum_controller(seed=3)
     params = controller.parameters()
-    rng = paper.SplitMix64(3)
-    expected = np.array([rng.uniform(-12.0, 12.0) for _ in range(25)])
-    assert np.array_equal(params["theta_c"][0], expected)  # theta_c = omega c_u with omega = 1
+    centres = params["theta_c"][0]  # theta_c = omega c_u with omega = 1
+    assert centres.shape == (25,) and np.all(np.abs(centres) < paper.SETTINGS["pendulum"]["c_u"])
+    assert len(set(centres.tolist())) == 25
+    assert not np.array_equal(centres, paper.pendulum_controller(seed=4).parameters()["theta_c"][0])
     assert np.array_equal(params["omega"], np.ones((1, 1, 25)))
     assert np.array_equal(params["theta_a"], np.zeros((1, 25)))
-    # rho = 0.5 with alpha = (10, 100), Q = 10 I: DESIGN.md section 4 gives P = [[56.78, 0.5635], [0.5635, 0.0557]].
+    # rho = 0.5 with alpha = (10, 100), Q = 10 I: P = [[56.78, 0.5635], [0.5635, 0.0557]] (docs/paper-notes.md).
     assert np.allclose(controller.riccati[0], [[56.78, 0.5635], [0.5635, 0.0557]], rtol=2e-3)
     assert not controller.frozen and paper.pendulum_controller(frozen=True).frozen
 
@@ -79,12 +65,22 @@ def test_robot_controller_starts_from_the_fitted_credits() -> None:
     omega = params["omega"]
     assert omega.shape == (2, 2, 256)
     assert np.array_equal(omega[0, 1], omega[1, 0])  # the symmetric variant
-    # theta_c_i = omega_ii c_u,i with c_u drawn joint by joint, rule by rule.
-    rng = paper.SplitMix64(2)
-    draws = np.array([[rng.uniform(-50.0, 50.0) for _ in range(256)] for _ in range(2)])
-    assert np.allclose(params["theta_c"], np.stack([omega[0, 0], omega[1, 1]]) * draws, rtol=0, atol=1e-12)
-    # The minimum-norm fit interpolates the nominal M^-1 at the 32 points (32 equations, 256 unknowns).
-    fit = paper.robot_initial_credits(controller)
+    fit = paper.robot_initial_credits()
+    assert np.array_equal(fit["omega"], omega)
+    # theta_c_i = omega_ii c_u,i with c_u uniform in (-50, 50).
+    c_u = params["theta_c"] / np.stack([omega[0, 0], omega[1, 1]])
+    assert np.all(np.abs(c_u) < paper.SETTINGS["robot"]["c_u"]) and c_u.std() > 20
+    # The minimum-norm fit interpolates the nominal M^-1 at the 32 points (32 equations, 256 unknowns): checked
+    # here against an independent evaluation of G-hat_ij = omega_ij . a + delta_ij (27), (30) at those points.
+    base = paper.robot_rule_base()
+    nominal = paper.nominal_robot()
+    reference = paper.robot_plant().reference
+    for k in range(32):
+        q = reference(8.0 * k / 32)
+        x = q[:, :2].ravel()
+        a = base.firing_strengths(x)
+        g_hat = np.einsum("ijm,m->ij", omega, a) + np.eye(2)
+        np.testing.assert_allclose(g_hat, nominal.gain(x), rtol=0, atol=1e-8)
     assert fit["max_residual"] < 1e-8
     assert np.allclose(controller.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
 
@@ -92,7 +88,7 @@ def test_robot_controller_starts_from_the_fitted_credits() -> None:
 def test_the_pendulum_tracks(pendulum_runs: dict[int, SimulationResult]) -> None:
     # From x(0) = (-pi/60, 0) against y_d(0) = pi/30 the error starts at 0.157 rad; over the last 5 s every seed
     # holds it below 0.08 rad RMS. It cannot reach the 0.027 rad of a controller that knows f and g exactly:
-    # alpha = (10, 100) puts an error pole at -0.1 (DESIGN.md section 4), the deadzone d_0 = 0.005 on sigma stops
+    # alpha = (10, 100) puts an error pole at -0.1, the deadzone d_0 = 0.005 on sigma stops
     # adaptation short of zero, and the disturbance 0.5 sin t keeps exciting the error.
     for seed, result in pendulum_runs.items():
         assert abs(result.e[0, 0]) == pytest.approx(math.pi / 20)
@@ -109,19 +105,24 @@ def test_the_frozen_pendulum_falls(
     assert pendulum_frozen.parameter_norms[0] == pytest.approx(pendulum_frozen.parameter_norms[-1])
 
 
-def test_the_pendulum_agrees_with_the_rust_run(
+def test_the_pendulum_equals_the_rust_run_bit_for_bit(
     pendulum_runs: dict[int, SimulationResult], pendulum_frozen: SimulationResult
 ) -> None:
-    # Same generator, same setup, same Rust controller and plant: the Python loop reproduces the Rust loop.
-    for seed, expected in RUST_PENDULUM_TAIL.items():
-        assert tail(pendulum_runs[seed]) == pytest.approx(expected, abs=PRINTED), seed
-    assert tail(pendulum_frozen) == pytest.approx(RUST_PENDULUM_FROZEN_TAIL_SEED0, rel=1e-9)
+    # One setup, built by nfpaper: the Python run (runtime sizes, through simulate) and the Rust run (fixed
+    # sizes, as the Rust example runs it) give the same statistics to the last bit.
+    for seed, result in pendulum_runs.items():
+        assert same(result.summary(), paper.rust_run("pendulum", seed)), seed
+    assert same(pendulum_frozen.summary(), paper.rust_run("pendulum", 0, frozen=True))
+    # And the loop driven from Python gives the same trajectories as the native one.
+    python = paper.run_pendulum(seed=1, t_end=5.0, native=False)
+    native = paper.run_pendulum(seed=1, t_end=5.0)
+    assert np.array_equal(python.x, native.x) and np.array_equal(python.parameter_norms, native.parameter_norms)
 
 
 def test_the_robot_tracks_better_with_the_small_deadzone(robot_runs: dict[str, SimulationResult]) -> None:
     small, large = robot_runs["small"], robot_runs["large"]
     # Joint 1 starts 1.5 rad off. With d_0 = 0.01 adaptation runs and the tail error is a fraction of the
-    # d_0 = 0.5 run's, whose error never leaves the deadzone (b^T P is about (0.05, 0.08), DESIGN.md section 4).
+    # d_0 = 0.5 run's, whose error never leaves the deadzone (b^T P is about (0.05, 0.08)).
     assert tail(small) < 0.1
     assert tail(small) < 0.5 * tail(large)
     assert large.in_deadzone.mean() > 0.99 > 0.6 > small.in_deadzone.mean()
@@ -130,14 +131,26 @@ def test_the_robot_tracks_better_with_the_small_deadzone(robot_runs: dict[str, S
 def test_the_frozen_robot_tracks_worse(robot_runs: dict[str, SimulationResult]) -> None:
     frozen, small, large = robot_runs["frozen"], robot_runs["small"], robot_runs["large"]
     assert tail(frozen) > 2 * tail(small)
-    # With d_0 = 0.5 adaptation never runs, so that run is the frozen controller (DESIGN.md section 4).
+    # With d_0 = 0.5 adaptation never runs, so that run is the frozen controller.
     assert tail(frozen) == pytest.approx(tail(large), rel=1e-2)
     assert np.array_equal(frozen.parameter_norms[0], frozen.parameter_norms[-1])
 
 
-def test_the_robot_agrees_with_the_rust_run(robot_runs: dict[str, SimulationResult]) -> None:
-    for key, d0 in (("small", 0.01), ("large", 0.5)):
-        joint1, joint2, supervisor = RUST_ROBOT_SEED0[d0]
-        summary = robot_runs[key].summary()
-        assert summary["rms_error_last_5s"] == pytest.approx([joint1, joint2], abs=PRINTED), key
-        assert summary["supervisor_interventions"] == supervisor, key
+def test_the_robot_equals_the_rust_run_bit_for_bit(robot_runs: dict[str, SimulationResult]) -> None:
+    small, large = paper.ROBOT_DEADZONES
+    assert same(robot_runs["small"].summary(), paper.rust_run("robot", 0, small))
+    assert same(robot_runs["large"].summary(), paper.rust_run("robot", 0, large))
+    assert same(robot_runs["frozen"].summary(), paper.rust_run("robot", 0, small, frozen=True))
+
+
+def test_no_setup_is_written_twice() -> None:
+    # The Python package holds no generator and no setting of section 7: they come from the Rust crates.
+    import neurofuzzy
+
+    root = pathlib.Path(neurofuzzy.__file__).parent
+    for path in root.glob("*.py"):
+        text = path.read_text()
+        assert "SplitMix" not in text and "0x9E3779B97F4A7C15" not in text.upper(), path.name
+    source = (root / "paper.py").read_text()
+    for constant in ("100.0", "65.0", "0.005", "6.35", "1e-3", "20.0", "-12", "-50"):
+        assert constant not in source, constant

@@ -22,6 +22,15 @@ __all__ = [
     "fit_credits",
     "InvertedPendulum",
     "TwoLinkRobot",
+    "Faults",
+    "FaultInjector",
+    "summarise",
+    "run_native",
+    "paper_settings",
+    "paper_controller",
+    "paper_rule_base",
+    "paper_robot_credits",
+    "paper_experiment",
 ]
 
 __version__: str
@@ -262,18 +271,22 @@ class InvertedPendulum:
 
     def __new__(
         cls,
-        g: float = 9.8,
-        cart_mass: float = 1.0,
-        pole_mass: float = 0.1,
-        half_length: float = 0.5,
-        disturbance_amplitude: float = 0.5,
+        g: Optional[float] = None,
+        cart_mass: Optional[float] = None,
+        pole_mass: Optional[float] = None,
+        half_length: Optional[float] = None,
+        disturbance_amplitude: Optional[float] = None,
     ) -> InvertedPendulum: ...
+    def perturbed(
+        self, *, masses: float = 1.0, lengths: float = 1.0, inertias: float = 1.0, friction: float = 1.0
+    ) -> InvertedPendulum: ...
+    def with_payload(self, factor: float) -> InvertedPendulum: ...
     @property
-    def n_states(self) -> int: ...
+    def states(self) -> int: ...
     @property
-    def n_inputs(self) -> int: ...
+    def subsystems(self) -> int: ...
     @property
-    def relative_degree(self) -> int: ...
+    def order(self) -> int: ...
     @property
     def g(self) -> float: ...
     @property
@@ -291,6 +304,7 @@ class InvertedPendulum:
     def step(self, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> _Array: ...
     def initial_state(self) -> _Array: ...
     def reference(self, t: float) -> _Array: ...
+    def reference_terms(self) -> list[list[tuple[float, float, float]]]: ...
 
 @final
 class TwoLinkRobot:
@@ -298,27 +312,31 @@ class TwoLinkRobot:
 
     def __new__(
         cls,
-        l1: float = 2.0,
-        l2: float = 1.6,
+        l1: Optional[float] = None,
+        l2: Optional[float] = None,
         r1: Optional[float] = None,
         r2: Optional[float] = None,
-        j1: float = 5.0,
-        j2: float = 5.0,
-        m1: float = 0.5,
-        m2: float = 6.35,
-        g: float = 9.8,
+        j1: Optional[float] = None,
+        j2: Optional[float] = None,
+        m1: Optional[float] = None,
+        m2: Optional[float] = None,
+        g: Optional[float] = None,
         friction: bool = True,
         disturbance: bool = True,
         gravity: bool = True,
     ) -> TwoLinkRobot: ...
+    def perturbed(
+        self, *, masses: float = 1.0, lengths: float = 1.0, inertias: float = 1.0, friction: float = 1.0
+    ) -> TwoLinkRobot: ...
+    def with_payload(self, factor: float) -> TwoLinkRobot: ...
     @staticmethod
     def nominal() -> TwoLinkRobot: ...
     @property
-    def n_states(self) -> int: ...
+    def states(self) -> int: ...
     @property
-    def n_inputs(self) -> int: ...
+    def subsystems(self) -> int: ...
     @property
-    def relative_degree(self) -> int: ...
+    def order(self) -> int: ...
     def derivative(self, t: float, x: ArrayLike, u: ArrayLike) -> _Array: ...
     def drift(self, x: ArrayLike) -> _Array: ...
     def gain(self, x: ArrayLike) -> _Array: ...
@@ -326,7 +344,93 @@ class TwoLinkRobot:
     def step(self, t: float, x: ArrayLike, u: ArrayLike, dt: float) -> _Array: ...
     def initial_state(self) -> _Array: ...
     def reference(self, t: float) -> _Array: ...
+    def reference_terms(self) -> list[list[tuple[float, float, float]]]: ...
     def inertia(self, q: ArrayLike) -> _Array: ...
     def kinetic_energy(self, x: ArrayLike) -> float: ...
     def potential_energy(self, x: ArrayLike) -> float: ...
     def energy(self, x: ArrayLike) -> float: ...
+
+_PerEntry = Union[float, Sequence[float]]
+
+@final
+class Faults:
+    """Faults and uncertainty in the closed loop, each optional."""
+
+    def __new__(
+        cls,
+        *,
+        noise_std: Optional[_PerEntry] = None,
+        quantisation: Optional[_PerEntry] = None,
+        u_max: Optional[_PerEntry] = None,
+        rate_limit: Optional[_PerEntry] = None,
+        delay: Optional[int] = None,
+        dropouts: Optional[Sequence[tuple[float, float]]] = None,
+        payload: Optional[tuple[float, float]] = None,
+    ) -> Faults: ...
+    @property
+    def noise_std(self) -> Union[float, tuple[float, ...], None]: ...
+    @property
+    def quantisation(self) -> Union[float, tuple[float, ...], None]: ...
+    @property
+    def u_max(self) -> Union[float, tuple[float, ...], None]: ...
+    @property
+    def rate_limit(self) -> Union[float, tuple[float, ...], None]: ...
+    @property
+    def delay(self) -> int: ...
+    @property
+    def dropouts(self) -> list[tuple[float, float]]: ...
+    @property
+    def payload(self) -> Optional[tuple[float, float]]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+@final
+class FaultInjector:
+    """The faults of a loop driven from Python, step by step."""
+
+    def __new__(
+        cls, faults: Optional[Faults], states: int, inputs: int, dt: float, seed: int
+    ) -> FaultInjector: ...
+    def measure(self, t: float, x: ArrayLike) -> tuple[_Array, bool]: ...
+    def actuate(self, u: ArrayLike) -> tuple[_Array, bool]: ...
+    @property
+    def payload(self) -> Optional[tuple[float, float]]: ...
+
+def summarise(
+    t: NDArray[np.float64],
+    e: NDArray[np.float64],
+    u: NDArray[np.float64],
+    *,
+    dt: float,
+    steps: int,
+    window: float = 5.0,
+    in_deadzone: Optional[NDArray[np.bool_]] = None,
+    supervised: Optional[NDArray[np.bool_]] = None,
+    saturated: Optional[NDArray[np.bool_]] = None,
+    projected: Optional[NDArray[np.int64]] = None,
+    diverged_at: Optional[float] = None,
+    wall_time_s: float = 0.0,
+) -> dict[str, Any]: ...
+def run_native(
+    plant: Union[InvertedPendulum, TwoLinkRobot],
+    controller: Controller,
+    *,
+    t_end: float,
+    dt: float,
+    x0: Optional[ArrayLike] = None,
+    faults: Optional[Faults] = None,
+    seed: Optional[int] = None,
+    record: bool = True,
+    in_place: bool = True,
+    window: float = 5.0,
+) -> dict[str, Any]: ...
+def paper_settings() -> dict[str, Any]: ...
+def paper_controller(
+    plant: str, seed: int = 0, deadzone: Optional[float] = None, frozen: bool = False
+) -> Controller: ...
+def paper_rule_base(plant: str) -> GridRuleBase: ...
+def paper_robot_credits() -> dict[str, Any]: ...
+def paper_experiment(
+    plant: str, seed: int = 0, deadzone: Optional[float] = None, frozen: bool = False
+) -> dict[str, Any]: ...

@@ -29,7 +29,7 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, Union, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -335,7 +335,8 @@ def simulate(
             "a neurofuzzy Controller"
         )
     if possible and native is not False:
-        run = run_native(plant, controller, t_end=t_end, dt=dt, x0=x0, faults=faults, seed=seed, record=True)
+        builtin = cast(Union[InvertedPendulum, TwoLinkRobot], plant)
+        run = run_native(builtin, controller, t_end=t_end, dt=dt, x0=x0, faults=faults, seed=seed, record=True)
         result = _from_native(run, dt, p)
         if run["stop"] is not None:
             k, t, error = run["stop"]
@@ -540,7 +541,7 @@ def _record_partial(
 
 
 def run_case(
-    plant: Plant,
+    plant: Union[InvertedPendulum, TwoLinkRobot],
     controller: Controller,
     *,
     faults: Optional[Faults] = None,
