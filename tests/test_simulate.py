@@ -37,7 +37,7 @@ class Oscillator:
 
 
 class PythonPendulum:
-    """The pendulum (57) typed in again in Python, with the constants of docs/paper-notes.md."""
+    """The pendulum (57) typed in again in Python, with the docs/design.md section 5 constants."""
 
     states, subsystems, order = 2, 1, 2
 

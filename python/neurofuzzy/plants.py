@@ -49,7 +49,17 @@ class Plant(Protocol):
         ...
 
     def derivative(self, t: float, x: NDArray[np.float64], u: NDArray[np.float64]) -> ArrayLike:
-        """The state derivative ``F(t, x, u)``, shape ``(states,)``."""
+        """The state derivative ``F(t, x, u)``, shape ``(states,)``.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        x : ndarray, shape (states,)
+            The state.
+        u : ndarray, shape (subsystems,)
+            The control held over the step.
+        """
         ...
 
 
