@@ -21,7 +21,7 @@ from neurofuzzy import paper, plants, plot, reference
 from neurofuzzy.paper import pendulum_controller, robot_controller
 from neurofuzzy.plants import InvertedPendulum, Plant, TwoLinkRobot, rk4_step
 from neurofuzzy.reference import Sinusoid, Sinusoids, pendulum_reference, robot_reference
-from neurofuzzy.simulate import SUMMARY_KEYS, Faults, SimulationResult, run_case, simulate
+from neurofuzzy.simulate import SUMMARY_KEYS, CaseResult, Faults, SimulationResult, run_case, simulate
 
 # The module: `neurofuzzy.simulate` the attribute is the function.
 simulate_module = importlib.import_module("neurofuzzy.simulate")
@@ -365,3 +365,33 @@ def test_faults_are_validated_and_pickle() -> None:
     with pytest.raises(TypeError, match="plant"):
         run_case(Oscillator(), pendulum_controller(seed=0), t_end=0.1)  # type: ignore[arg-type]
 
+
+
+def test_a_case_releases_the_gil() -> None:
+    # While a native case runs in another thread, this thread keeps running Python: with the GIL held for the
+    # whole call it could not count beyond the few iterations of one switch interval.
+    import threading
+
+    done: list[CaseResult] = []
+    worker = threading.Thread(target=lambda: done.append(run_case(TwoLinkRobot(), robot_controller(seed=0))))
+    count = 0
+    worker.start()
+    while worker.is_alive():
+        count += 1
+    worker.join()
+    assert done and done[0].summary["steps"] == 20_000
+    assert count > 10_000, count
+
+
+def test_the_native_loop_checks_its_arguments() -> None:
+    with pytest.raises(nf.DimensionError, match="controller"):
+        simulate(TwoLinkRobot(), pendulum_controller(seed=0), t_end=0.1)
+    with pytest.raises(nf.DimensionError, match="x0"):
+        simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, x0=[0.0, 0.0, 0.0])
+    with pytest.raises(nf.DesignError, match="seed"):
+        run_case(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, seed=-1)
+    with pytest.raises(nf.DesignError, match="t_end"):
+        run_case(InvertedPendulum(), pendulum_controller(seed=0), t_end=1e9, dt=1e-3)
+    # A given initial state is the first recorded one.
+    result = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, x0=[0.05, -0.1])
+    assert result.x[0].tolist() == [0.05, -0.1] and result.native
