@@ -395,3 +395,18 @@ def test_the_native_loop_checks_its_arguments() -> None:
     # A given initial state is the first recorded one.
     result = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, x0=[0.05, -0.1])
     assert result.x[0].tolist() == [0.05, -0.1] and result.native
+
+
+def test_a_case_takes_the_perturbation_and_pickles() -> None:
+    controller = robot_controller(seed=0)
+    perturbed = run_case(TwoLinkRobot(), controller, t_end=1.0, perturbation={"masses": 1.5, "friction": 0.5})
+    direct = run_case(TwoLinkRobot().perturbed(masses=1.5, friction=0.5), controller, t_end=1.0)
+    drop = "wall_time_s"
+    assert {k: v for k, v in perturbed.summary.items() if k != drop} == {
+        k: v for k, v in direct.summary.items() if k != drop}
+    # Everything a case takes survives pickling (process executors, clusters), and gives the same case.
+    args = pickle.loads(pickle.dumps((TwoLinkRobot(), controller, Faults(noise_std=1e-3, u_max=100.0))))
+    again = run_case(args[0], args[1], faults=args[2], t_end=1.0, seed=3)
+    first = run_case(TwoLinkRobot(), controller, faults=Faults(noise_std=1e-3, u_max=100.0), t_end=1.0, seed=3)
+    assert {k: v for k, v in again.summary.items() if k != drop} == {
+        k: v for k, v in first.summary.items() if k != drop}

@@ -27,7 +27,7 @@ from __future__ import annotations
 import importlib
 import math
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Optional, Union, cast
 
@@ -549,12 +549,14 @@ def run_case(
     t_end: float = 20.0,
     dt: float = 1e-3,
     x0: Optional[ArrayLike] = None,
+    perturbation: Optional[Mapping[str, float]] = None,
     trajectories: bool = False,
 ) -> CaseResult:
     """One case of a robustness campaign: a single native call with the GIL released, the controller unchanged.
 
-    A copy of ``controller`` runs on ``plant`` (perturb it with ``plant.perturbed(...)``) tracking the plant's
-    own reference, with ``faults`` seeded by ``seed``. Threads running cases in parallel run in parallel.
+    A copy of ``controller`` runs on ``plant``, perturbed by ``perturbation``, tracking the plant's own reference,
+    with ``faults`` seeded by ``seed``. The arguments pickle, so cases run on threads (in parallel: the call
+    releases the GIL), on processes or on a cluster alike.
 
     Parameters
     ----------
@@ -572,6 +574,9 @@ def run_case(
         Control period, s.
     x0 : array_like, optional
         Initial state; default the plant's.
+    perturbation : mapping of str to float, optional
+        Scaling factors of the plant's parameters, the keywords of ``plant.perturbed`` (``masses``, ``lengths``,
+        ``inertias``, ``friction``).
     trajectories : bool
         Whether to record the run (:attr:`CaseResult.result`).
 
@@ -592,13 +597,17 @@ def run_case(
     >>> from neurofuzzy import Faults, paper
     >>> from neurofuzzy.simulate import run_case
     >>> case = run_case(paper.pendulum_plant(), paper.pendulum_controller(seed=0), t_end=1.0,
-    ...                 faults=Faults(noise_std=[1e-3, 1e-2]), seed=4)
+    ...                 faults=Faults(noise_std=[1e-3, 1e-2]), seed=4, perturbation={"masses": 1.2})
     >>> case.summary["steps"], case.summary["diverged"]
     (1000, False)
     """
     steps = _check_times(t_end, dt)
     if not isinstance(controller, Controller):
         raise TypeError(f"controller must be a neurofuzzy Controller, got {type(controller).__name__}")
+    if perturbation:
+        if not _builtin(plant):
+            raise TypeError(f"plant must be a built-in plant (InvertedPendulum or TwoLinkRobot), got {plant!r}")
+        plant = plant.perturbed(**perturbation)
     run = run_native(
         plant, controller, t_end=t_end, dt=dt, x0=x0, faults=faults, seed=seed, record=trajectories, in_place=False
     )
