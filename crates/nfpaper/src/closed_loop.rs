@@ -31,7 +31,8 @@ pub struct Sample<T, const N: usize, const U: usize> {
     pub measured: SVector<T, N>,
     /// Desired outputs `y_d`.
     pub y_d: SVector<T, U>,
-    /// The target: trajectory (column `i` is `(y_id, …, y_id^(P−1))`) and feedforward `y_d^(P)`.
+    /// The target: the trajectory stacked like the state (entry `i·P + k` is `y_id^(k)`, `k < P`) and the
+    /// feedforward `y_d^(P)`.
     pub target: (SMatrix<T, N, 1>, SVector<T, U>),
     /// The commanded control.
     pub u: SVector<T, U>,

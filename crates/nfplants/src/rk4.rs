@@ -44,8 +44,8 @@ where
 
 /// [`rk4_step`] with every argument checked: finite-in, finite-out.
 ///
-/// `t` and `dt` must be finite (`dt > 0`), the state entries within ±[`STATE_MAX`](crate::checks::STATE_MAX)
-/// and the inputs within ±[`INPUT_MAX`](crate::checks::INPUT_MAX), and the plant's parameters valid; then the
+/// `t` and `dt` must be finite (`dt > 0`), the state entries within ±[`STATE_MAX`]
+/// and the inputs within ±[`INPUT_MAX`], and the plant's parameters valid; then the
 /// step's result is finite; it is checked against the same range. On error `x` is unchanged.
 ///
 /// ```
