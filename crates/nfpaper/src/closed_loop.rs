@@ -77,7 +77,7 @@ pub trait Tracker<T: Real, const P: usize, const U: usize> {
 
 impl<T: Real, const U: usize> Step<T, U> {
     /// The loop's view of an nfcore step report.
-    pub fn of(report: &nfcore::StepReport<'_, T, Const<U>>) -> Self {
+    pub fn of<const P: usize>(report: &nfcore::StepReport<'_, T, Const<U>, Const<P>>) -> Self {
         Self {
             u: *report.u,
             sigma: *report.sigma,
