@@ -13,7 +13,7 @@
 //! - [`init`] binds `fit_credits`;
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`paper`] binds nfpaper's setups of section 7;
-//! - [`simulation`] binds the faults, the native closed loop and the summary of nfpaper;
+//! - [`faults`], [`summary`] and [`simulation`] bind nfpaper's faults, statistics and native closed loop;
 //! - [`error`] bridges [`nfcore::Error`] to Python exceptions.
 // The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
 // blocks are Python and their brackets are Python lists, not Rust code blocks and intra-doc links.
@@ -24,6 +24,7 @@ use pyo3::prelude::*;
 pub mod controller;
 mod convert;
 pub mod error;
+pub mod faults;
 pub mod fsrca;
 pub mod init;
 pub mod membership;
@@ -32,6 +33,7 @@ pub mod plants;
 pub mod riccati;
 pub mod rule_base;
 pub mod simulation;
+pub mod summary;
 
 /// Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead.
 #[pymodule]
@@ -52,6 +54,8 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(init::fit_credits, m)?)?;
     m.add_class::<plants::InvertedPendulum>()?;
     m.add_class::<plants::TwoLinkRobot>()?;
+    faults::register(m)?;
+    summary::register(m)?;
     simulation::register(m)?;
     paper::register(m)?;
     Ok(())

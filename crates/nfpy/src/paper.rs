@@ -12,7 +12,7 @@ use crate::controller::{Controller, CoreController, CoreDesign};
 use crate::convert::to_array;
 use crate::error::{self, from_core};
 use crate::rule_base::GridRuleBase;
-use crate::simulation::summary_to_dict;
+use crate::summary::summary_to_dict;
 
 /// The experiment named `plant`, or a design error listing the two.
 fn which(plant: &str) -> PyResult<bool> {
