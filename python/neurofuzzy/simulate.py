@@ -382,10 +382,11 @@ def _python_loop(
 
     t = np.arange(steps, dtype=np.float64) * dt
     xs = np.empty((steps, n * p))
-    measured = np.empty((steps, n * p))
     refs = np.empty((steps, n, p + 1))
     us = np.empty((steps, n))
-    applied_us = np.empty((steps, n))
+    # Without faults the measurement is the state and the applied input the commanded one: the same arrays.
+    measured = np.empty((steps, n * p)) if injector is not None else xs
+    applied_us = np.empty((steps, n)) if injector is not None else us
     sigmas = np.full((steps, n), np.nan)
     deadzone = np.zeros(steps, dtype=bool)
     supervised = np.zeros(steps, dtype=bool)
@@ -415,7 +416,6 @@ def _python_loop(
                     held = seen
             else:
                 held = x
-                measured[k] = x
             r = reference(tk)
             report = control(held, r, dt)
             if not k:
@@ -430,7 +430,8 @@ def _python_loop(
             xs[k] = x
             refs[k] = r
             us[k] = u
-            applied_us[k] = applied
+            if injector is not None:
+                applied_us[k] = applied
             if full:
                 sigmas[k] = report.sigma
                 deadzone[k] = report.in_deadzone
