@@ -602,7 +602,7 @@ def run_case(
     >>> case.summary["steps"], case.summary["diverged"]
     (1000, False)
     """
-    steps = _check_times(t_end, dt)
+    _check_times(t_end, dt)
     if not isinstance(controller, Controller):
         raise TypeError(f"controller must be a neurofuzzy Controller, got {type(controller).__name__}")
     if perturbation:
@@ -614,6 +614,4 @@ def run_case(
     )
     stop = run["stop"]
     result = _from_native(run, dt, int(plant.order)) if trajectories else None
-    if result is not None:
-        result.planned_steps = steps
     return CaseResult(summary=run["summary"], error=None if stop is None else str(stop[2]), result=result)
