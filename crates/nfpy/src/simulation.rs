@@ -208,6 +208,31 @@ where
     })
 }
 
+/// The sizes `(subsystems, order)` of `controller`'s design.
+fn design_sizes(controller: &Bound<'_, Controller>) -> (usize, usize) {
+    let controller = controller.borrow();
+    let design = controller.core().design();
+    (design.subsystems(), design.order())
+}
+
+/// Runs `f` without the GIL on `controller`'s core (`in_place`) or on a copy of it: the one place the native
+/// loop reaches into the controller.
+fn detached<T: Send>(
+    py: Python<'_>,
+    controller: &Bound<'_, Controller>,
+    in_place: bool,
+    f: impl FnOnce(&mut CoreController) -> T + Send,
+) -> PyResult<T> {
+    if in_place {
+        let mut guard = controller.try_borrow_mut()?;
+        let core = guard.core_mut();
+        Ok(py.detach(move || f(core)))
+    } else {
+        let mut core = controller.borrow().core().clone();
+        Ok(py.detach(move || f(&mut core)))
+    }
+}
+
 /// The number of control steps of `t_end` s at `dt`, checked.
 fn horizon(t_end: f64, dt: f64, window: f64) -> PyResult<Horizon<f64>> {
     if !dt.is_finite() {
@@ -265,16 +290,13 @@ where
         }
         None => initial,
     };
-    {
-        let design = controller.borrow();
-        let design = design.core().design();
-        if (design.subsystems(), design.order()) != (U, P) {
-            return Err(error::dimension(
-                "controller (subsystems, order)",
-                &[design.subsystems(), design.order()],
-                &format!("({U}, {P}) for this plant"),
-            ));
-        }
+    let sizes = design_sizes(controller);
+    if sizes != (U, P) {
+        return Err(error::dimension(
+            "controller (subsystems, order)",
+            &[sizes.0, sizes.1],
+            &format!("({U}, {P}) for this plant"),
+        ));
     }
     let faults = match faults {
         Some(f) => from_core(f.resolve(N, U))?,
@@ -286,14 +308,9 @@ where
         horizon,
         record,
     };
-    let run = if in_place {
-        let mut guard = controller.try_borrow_mut()?;
-        let core = guard.core_mut();
-        py.detach(move || native::<Pl, R, N, U, P>(plant, reference, x0, core, setup))
-    } else {
-        let mut core = controller.borrow().core().clone();
-        py.detach(move || native::<Pl, R, N, U, P>(plant, reference, x0, &mut core, setup))
-    };
+    let run = detached(py, controller, in_place, move |core| {
+        native::<Pl, R, N, U, P>(plant, reference, x0, core, setup)
+    })?;
     let run = from_core(run)?;
     let dict = PyDict::new(py);
     dict.set_item("summary", summary_to_dict(py, &run.summary, run.wall)?)?;
