@@ -150,7 +150,7 @@ def test_no_setup_is_written_twice() -> None:
     root = pathlib.Path(neurofuzzy.__file__).parent
     for path in root.glob("*.py"):
         text = path.read_text()
-        assert "SplitMix" not in text and "0x9E3779B97F4A7C15" not in text.upper(), path.name
+        assert "next_u64" not in text and "uniform(-" not in text, path.name
     source = (root / "paper.py").read_text()
     for constant in ("100.0", "65.0", "0.005", "6.35", "1e-3", "20.0", "-12", "-50"):
         assert constant not in source, constant
