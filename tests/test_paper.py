@@ -47,28 +47,28 @@ def tail(result: SimulationResult, joint: int = 0) -> float:
 
 def test_pendulum_controller_starts_from_the_seeded_centres() -> None:
     controller = paper.pendulum_controller(seed=3)
-    params = controller.parameters()
-    centres = params["theta_c"][0]  # theta_c = omega c_u with omega = 1
+    params = controller.parameters
+    centres = params.theta_c[0]  # theta_c = omega c_u with omega = 1
     assert centres.shape == (25,) and np.all(np.abs(centres) < paper.SETTINGS["pendulum"]["c_u"])
     assert len(set(centres.tolist())) == 25
-    assert not np.array_equal(centres, paper.pendulum_controller(seed=4).parameters()["theta_c"][0])
-    assert np.array_equal(params["omega"], np.ones((1, 1, 25)))
-    assert np.array_equal(params["theta_a"], np.zeros((1, 25)))
+    assert not np.array_equal(centres, paper.pendulum_controller(seed=4).parameters.theta_c[0])
+    assert np.array_equal(params.omega, np.ones((1, 1, 25)))
+    assert np.array_equal(params.theta_a, np.zeros((1, 25)))
     # rho = 0.5 with alpha = (10, 100), Q = 10 I: docs/design.md section 4 has P = [[56.78, 0.5635], [0.5635, 0.0557]].
-    assert np.allclose(controller.riccati[0], [[56.78, 0.5635], [0.5635, 0.0557]], rtol=2e-3)
+    assert np.allclose(controller.design.riccati[0], [[56.78, 0.5635], [0.5635, 0.0557]], rtol=2e-3)
     assert not controller.frozen and paper.pendulum_controller(frozen=True).frozen
 
 
 def test_robot_controller_starts_from_the_fitted_credits() -> None:
     controller = paper.robot_controller(seed=2)
-    params = controller.parameters()
-    omega = params["omega"]
+    params = controller.parameters
+    omega = params.omega
     assert omega.shape == (2, 2, 256)
     assert np.array_equal(omega[0, 1], omega[1, 0])  # the symmetric variant
     fit = paper.robot_initial_credits()
     assert np.array_equal(fit["omega"], omega)
     # theta_c_i = omega_ii c_u,i with c_u uniform in (-50, 50).
-    c_u = params["theta_c"] / np.stack([omega[0, 0], omega[1, 1]])
+    c_u = params.theta_c / np.stack([omega[0, 0], omega[1, 1]])
     assert np.all(np.abs(c_u) < paper.SETTINGS["robot"]["c_u"]) and c_u.std() > 20
     # The minimum-norm fit interpolates the nominal M^-1 at the 32 points (32 equations, 256 unknowns): checked
     # here against an independent evaluation of G-hat_ij = omega_ij . a + delta_ij (27), (30) at those points.
@@ -82,7 +82,7 @@ def test_robot_controller_starts_from_the_fitted_credits() -> None:
         g_hat = np.einsum("ijm,m->ij", omega, a) + np.eye(2)
         np.testing.assert_allclose(g_hat, nominal.gain(x), rtol=0, atol=1e-8)
     assert fit["max_residual"] < 1e-8
-    assert np.allclose(controller.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
+    assert np.allclose(controller.design.riccati[0], [[11.03, 0.0501], [0.0501, 0.0779]], rtol=2e-3)
 
 
 def test_the_pendulum_tracks(pendulum_runs: dict[int, SimulationResult]) -> None:

@@ -243,11 +243,11 @@ def test_the_native_loop_equals_the_python_loop_bit_for_bit(faults: Faults) -> N
 
 def test_the_native_loop_adapts_the_controller_in_place_and_a_case_does_not() -> None:
     controller = pendulum_controller(seed=0)
-    before = controller.parameters()
+    before = controller.parameters
     case = run_case(InvertedPendulum(), controller, t_end=1.0, trajectories=True)
-    assert all(np.array_equal(before[k], v) for k, v in controller.parameters().items())
+    assert controller.parameters == before
     result = simulate(InvertedPendulum(), controller, t_end=1.0)
-    assert not np.array_equal(before["theta_c"], controller.parameters()["theta_c"])
+    assert not np.array_equal(before.theta_c, controller.parameters.theta_c)
     assert case.result is not None
     equal_runs(case.result, result)
     summary = dict(result.summary())

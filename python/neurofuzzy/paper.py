@@ -11,7 +11,7 @@ Inverted pendulum (section 7.1, Fig. 10): ``n = 1``, ``p = 2``, 25 rules. Two-li
 Examples
 --------
 >>> from neurofuzzy import paper
->>> paper.pendulum_controller(seed=0).m, paper.robot_controller(seed=0).m
+>>> paper.pendulum_controller(seed=0).rules, paper.robot_controller(seed=0).rules
 (25, 256)
 """
 

@@ -8,8 +8,9 @@ use nfpaper::{pendulum, robot};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::controller::{Controller, CoreController, CoreDesign};
+use crate::controller::{Controller, CoreController};
 use crate::convert::to_array;
+use crate::design::CoreDesign;
 use crate::error::{self, from_core};
 use crate::rule_base::GridRuleBase;
 use crate::summary::summary_to_dict;
@@ -87,10 +88,16 @@ fn core_controller(robot: bool, deadzone: Option<f64>, seed: u64) -> nfcore::Res
 /// Controller
 #[pyfunction]
 #[pyo3(signature = (plant, seed = 0, deadzone = None, frozen = false))]
-pub fn paper_controller(plant: &str, seed: u64, deadzone: Option<f64>, frozen: bool) -> PyResult<Controller> {
+pub fn paper_controller(
+    py: Python<'_>,
+    plant: &str,
+    seed: u64,
+    deadzone: Option<f64>,
+    frozen: bool,
+) -> PyResult<Controller> {
     let mut core = from_core(core_controller(which(plant)?, deadzone, seed))?;
     core.freeze(frozen);
-    Ok(Controller::from_core(core))
+    Controller::from_core(py, core)
 }
 
 /// The rule base of an experiment of section 7: the pendulum's 25 rules or the robot's 256.

@@ -210,9 +210,7 @@ where
 
 /// The sizes `(subsystems, order)` of `controller`'s design.
 fn design_sizes(controller: &Bound<'_, Controller>) -> (usize, usize) {
-    let controller = controller.borrow();
-    let design = controller.core().design();
-    (design.subsystems(), design.order())
+    controller.get().sizes()
 }
 
 /// Runs `f` without the GIL on `controller`'s core (`in_place`) or on a copy of it: the one place the native
@@ -223,12 +221,11 @@ fn detached<T: Send>(
     in_place: bool,
     f: impl FnOnce(&mut CoreController) -> T + Send,
 ) -> PyResult<T> {
+    let controller = controller.get();
     if in_place {
-        let mut guard = controller.try_borrow_mut()?;
-        let core = guard.core_mut();
-        Ok(py.detach(move || f(core)))
+        Ok(controller.with_core_detached(py, f))
     } else {
-        let mut core = controller.borrow().core().clone();
+        let mut core = controller.core_clone(py);
         Ok(py.detach(move || f(&mut core)))
     }
 }
