@@ -15,8 +15,8 @@
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`paper`] binds nfpaper's setups of section 7;
 //! - [`faults`], [`summary`] and [`simulation`] bind nfpaper's faults, statistics and native closed loop;
-//! - [`error`] bridges [`nfcore::Error`] to Python exceptions; [`convert`] reads arguments by name;
-//!   [`limits`] holds the ceilings on sizes checked before allocating.
+//! - [`error`] bridges [`nfcore::Error`] to Python exceptions; `convert` reads arguments by name;
+//!   `limits` holds the ceilings on sizes checked before allocating.
 // The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
 // blocks are Python and their brackets are Python lists, not Rust code blocks and intra-doc links.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_rust_codeblocks)]
