@@ -410,3 +410,12 @@ def test_a_case_takes_the_perturbation_and_pickles() -> None:
     first = run_case(TwoLinkRobot(), controller, faults=Faults(noise_std=1e-3, u_max=100.0), t_end=1.0, seed=3)
     assert {k: v for k, v in again.summary.items() if k != drop} == {
         k: v for k, v in first.summary.items() if k != drop}
+
+
+def test_a_diverging_run_can_return_its_partial_result() -> None:
+    delay = Faults(delay=300)
+    for native in (None, False):
+        result = simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=20.0, faults=delay, native=native,
+                          raise_on_divergence=False)
+        summary = result.summary()
+        assert summary["diverged"] and len(result) == summary["steps"] < 20_000

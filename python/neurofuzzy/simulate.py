@@ -278,6 +278,7 @@ def simulate(
     seed: int = 0,
     progress: Optional[bool] = None,
     native: Optional[bool] = None,
+    raise_on_divergence: bool = True,
 ) -> SimulationResult:
     """Runs ``controller`` on ``plant`` for ``t_end`` seconds at the control period ``dt``.
 
@@ -309,6 +310,9 @@ def simulate(
     native : bool, optional
         ``None`` runs the loop natively when it can (a built-in plant with its own reference and a native
         controller), ``False`` always from Python, ``True`` natively or raises.
+    raise_on_divergence : bool
+        ``False`` returns the partial result of a run stopped by a step's error (its summary says ``diverged``
+        and when) instead of raising it.
 
     Returns
     -------
@@ -338,11 +342,17 @@ def simulate(
         builtin = cast(Union[InvertedPendulum, TwoLinkRobot], plant)
         run = run_native(builtin, controller, t_end=t_end, dt=dt, x0=x0, faults=faults, seed=seed, record=True)
         result = _from_native(run, dt, p)
-        if run["stop"] is not None:
+        if run["stop"] is not None and raise_on_divergence:
             k, t, error = run["stop"]
             _raise_with(error, k, t, steps, result)
         return result
-    return _python_loop(plant, controller, reference, steps, dt, x0, faults, seed, progress)
+    try:
+        return _python_loop(plant, controller, reference, steps, dt, x0, faults, seed, progress)
+    except Exception as error:
+        partial = getattr(error, "result", None)
+        if raise_on_divergence or not isinstance(partial, SimulationResult):
+            raise
+        return partial
 
 
 def _python_loop(
