@@ -12,6 +12,8 @@
 //! - [`design`] binds the immutable `Design` and [`parameters`] the learned `Parameters`;
 //! - [`controller`] binds the `Controller` with its `StepResult`;
 //! - [`init`] binds `fit_credits`;
+//! - `design_file` adds `save` and `load` to `Design` and `Controller` (the design file, read and written in
+//!   Python);
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
 //! - [`paper`] binds nfpaper's setups of section 7;
 //! - [`faults`], [`summary`] and [`simulation`] bind nfpaper's faults, statistics and native closed loop;
@@ -26,6 +28,7 @@ use pyo3::prelude::*;
 pub mod controller;
 mod convert;
 pub mod design;
+mod design_file;
 pub mod error;
 pub mod faults;
 pub mod fsrca;
@@ -37,6 +40,7 @@ pub mod parameters;
 pub mod plants;
 pub mod riccati;
 pub mod rule_base;
+mod rules;
 pub mod simulation;
 pub mod summary;
 
