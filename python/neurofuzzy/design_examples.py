@@ -52,7 +52,7 @@ class Duffing:
         ``w``, rad/s.
     """
 
-    n_states, n_inputs, relative_degree = 2, 1, 2
+    states, subsystems, order = 2, 1, 2
 
     def __init__(self, damping: float = 0.3, forcing: float = 0.5, frequency: float = 1.2) -> None:
         self.damping, self.forcing, self.frequency = damping, forcing, frequency
@@ -115,7 +115,7 @@ class FlexibleJointArm:
         The joint stiffness ``k``, N m / rad.
     """
 
-    n_states, n_inputs, relative_degree = 4, 1, 4
+    states, subsystems, order = 4, 1, 4
 
     def __init__(self, inertia: float = 1.0, rotor: float = 1.0, mgl: float = 10.0, stiffness: float = 100.0) -> None:
         self.inertia, self.rotor, self.mgl, self.stiffness = inertia, rotor, mgl, stiffness
