@@ -299,7 +299,38 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     design = commands.add_parser("design", help="design a controller for the plant described in a spec file")
     design.add_argument("spec", type=Path, help="the plant spec (TOML, the fields of neurofuzzy.PlantSpec)")
     design.add_argument("--out", type=Path, help="write the design with its initial parameters to this file")
+    camp = commands.add_parser(
+        "campaign",
+        help="many closed-loop runs under noise, saturation, payload and dropout; table, summary and figures",
+        description="Runs --runs cases of a plant, each a 20 s closed loop with levels drawn from the given ones "
+        "(and the controllers compared), in the native loop on threads, local processes or a Dask cluster; "
+        "writes DIR/campaign.csv, DIR/summary.json and the figures.",
+    )
+    camp.add_argument("plant", choices=("pendulum", "robot"), help="the plant of section 7.1 or 7.2")
+    camp.add_argument("--runs", type=int, required=True, help="the number of runs")
+    camp.add_argument("--noise", type=float, nargs="+", default=[0.0],
+                      help="noise levels: std as a fraction of each state's operating range (default 0)")
+    camp.add_argument("--saturation", type=str, nargs="+", default=["none"],
+                      help="actuator limits as fractions of the unsaturated peak |u|, or 'none' (default none)")
+    camp.add_argument("--payload", type=float, nargs="+", default=[1.0],
+                      help="payload factors on the load mass (default 1)")
+    camp.add_argument("--payload-time", type=float, default=0.0, help="when the payload changes, s (default 0)")
+    camp.add_argument("--dropout", type=float, nargs="+", default=[0.0],
+                      help="seconds of missing measurements in one interval (default 0)")
+    camp.add_argument("--controller", nargs="+", default=["adaptive", "frozen", "exact"],
+                      choices=("adaptive", "frozen", "exact"), help="the controllers compared (default all three)")
+    camp.add_argument("--duration", type=float, default=20.0, help="simulated time per run, s (default 20)")
+    camp.add_argument("--seed", type=int, default=0, help="seed of the draw of the cases (default 0)")
+    camp.add_argument("--workers", type=int, help="worker threads, or local Dask workers with --processes")
+    camp.add_argument("--processes", action="store_true", help="run on local worker processes instead of threads")
+    camp.add_argument("--scheduler", help="address of a running Dask scheduler (e.g. tcp://127.0.0.1:8786)")
+    camp.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    camp.add_argument("--out", type=Path, required=True, help="output directory")
     args = parser.parse_args(argv)
+    if args.command == "campaign":
+        from neurofuzzy.campaign import run_command
+
+        return run_command(args, parser)
     if args.command == "design":
         from neurofuzzy.design_assistant import run_command
 

@@ -1,0 +1,106 @@
+"""Campaigns: deterministic tables on threads, processes and a Dask cluster; cases, samples and the files."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from neurofuzzy.campaign import CONTROLLERS, Case, CampaignTable, campaign, grid, operating_range, run_case, sample, write
+
+SHORT = 2.0
+
+
+def small_cases() -> list[Case]:
+    return grid("pendulum", seed=[0, 1], noise=[0.0, 0.05], controller=["adaptive", "frozen"], duration=SHORT)
+
+
+@pytest.fixture(scope="module")
+def serial() -> CampaignTable:
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        return campaign(small_cases(), pool, progress=False)
+
+
+def test_a_grid_is_the_product_of_the_levels_in_a_fixed_order() -> None:
+    cases = grid("robot", seed=range(3), saturation=[None, 0.6], controller=CONTROLLERS)
+    assert len(cases) == 3 * 2 * 3
+    assert [c.fault_seed for c in cases] == list(range(18))
+    assert (cases[0].seed, cases[0].saturation, cases[0].controller) == (0, None, "adaptive")
+    assert (cases[-1].seed, cases[-1].saturation, cases[-1].controller) == (2, 0.6, "exact")
+
+
+def test_samples_are_reproducible_and_draw_from_the_levels() -> None:
+    a = sample("robot", 50, seed=3, noise=[0.0, 0.01], payload=("uniform", 1.0, 3.0))
+    assert a == sample("robot", 50, seed=3, noise=[0.0, 0.01], payload=("uniform", 1.0, 3.0))
+    assert {c.noise for c in a} == {0.0, 0.01}
+    assert all(1.0 <= c.payload <= 3.0 for c in a)
+    assert a != sample("robot", 50, seed=4, noise=[0.0, 0.01], payload=("uniform", 1.0, 3.0))
+
+
+@pytest.mark.parametrize(
+    ("field", "value"), [("noise", -0.1), ("payload", 0.0), ("saturation", float("nan")), ("plant", "crane")]
+)
+def test_bad_cases_are_refused_by_name(field: str, value: object) -> None:
+    kwargs = {"plant": "robot", field: value}
+    with pytest.raises(ValueError, match=f"`{field}`"):
+        Case(**kwargs)  # type: ignore[arg-type]
+
+
+def test_threads_and_processes_give_the_serial_table(serial: CampaignTable) -> None:
+    threads = campaign(small_cases(), workers=2, progress=False)
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
+        processes = campaign(small_cases(), pool, progress=False)
+    assert threads.equal_rows(serial)
+    assert processes.equal_rows(serial)
+
+
+def test_a_dask_cluster_gives_the_serial_table(serial: CampaignTable) -> None:
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            on_cluster = campaign(small_cases(), client, progress=False)
+    assert on_cluster.equal_rows(serial)
+
+
+def test_rows_carry_the_case_and_finite_statistics(serial: CampaignTable) -> None:
+    for row, case in zip(serial.rows, small_cases()):
+        assert row["seed"] == case.seed and row["noise"] == case.noise and row["controller"] == case.controller
+        if not row["diverged"]:
+            assert math.isfinite(row["rms_error_last_5s"]) and row["max_error"] >= row["rms_error"] > 0
+    # Noise changes the run; the same case twice does not.
+    noisy = [r for r in serial.rows if r["noise"] > 0 and r["controller"] == "adaptive"]
+    clean = [r for r in serial.rows if r["noise"] == 0 and r["controller"] == "adaptive"]
+    assert noisy[0]["rms_error"] != clean[0]["rms_error"]
+    assert run_case(small_cases()[0])["rms_error"] == serial.rows[0]["rms_error"]
+
+
+def test_the_files_hold_the_table(serial: CampaignTable, tmp_path: Path) -> None:
+    write(serial, tmp_path)
+    lines = (tmp_path / "campaign.csv").read_text().splitlines()
+    assert len(lines) == 1 + len(serial)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["runs"] == len(serial)
+    assert sum(group["runs"] for group in summary["groups"]) == len(serial)
+
+
+def test_the_operating_range_is_the_reference_peak_to_peak() -> None:
+    # The pendulum's y_d = pi/15 sin t + pi/30 cos t has amplitude sqrt(5) pi / 30 in y and in y'.
+    expected = 2 * math.sqrt(5) * math.pi / 30
+    np.testing.assert_allclose(operating_range("pendulum"), [expected, expected], rtol=1e-4)
+
+
+def test_the_command_writes_the_table_summary_and_figures(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from neurofuzzy.__main__ import main
+
+    status = main(["campaign", "pendulum", "--runs", "4", "--noise", "0", "0.05", "--duration", "2",
+                   "--controller", "adaptive", "frozen", "--no-progress", "--out", str(tmp_path)])
+    assert status == 0
+    rows = (tmp_path / "campaign.csv").read_text().splitlines()
+    assert len(rows) == 5 and rows[0].startswith("plant,controller,seed,noise")
+    assert json.loads((tmp_path / "summary.json").read_text())["runs"] == 4
+    assert all((tmp_path / f"campaign_{name}.png").is_file() for name in ("errors", "survival", "controllers"))
