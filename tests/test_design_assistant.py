@@ -165,7 +165,7 @@ def test_a_coupled_first_order_plant_with_a_non_symmetric_gain_gets_the_general_
     gain = np.array([[1.5, 0.4], [-0.3, 1.0]])
 
     class Plant:
-        n_states, n_inputs, relative_degree = 2, 2, 1
+        states, subsystems, order = 2, 2, 1
 
         def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
             return np.array([-x[0] ** 3 + 0.5 * x[1], np.sin(x[0])]) + gain @ u

@@ -419,3 +419,29 @@ def test_a_diverging_run_can_return_its_partial_result() -> None:
                           raise_on_divergence=False)
         summary = result.summary()
         assert summary["diverged"] and len(result) == summary["steps"] < 20_000
+
+
+def test_the_controller_can_be_told_the_limits_and_the_dropouts() -> None:
+    # Saturation-aware: the controller limits u itself (its commanded u stays within u_max) and adapts with it;
+    # the run differs from the unaware one, in which only the plant receives the limited input.
+    free = simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=3.0)
+    bound = list(0.6 * np.abs(free.u).max(axis=0))
+    unaware = simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=3.0, faults=Faults(u_max=bound))
+    aware = simulate(TwoLinkRobot(), robot_controller(seed=0), t_end=3.0,
+                     faults=Faults(u_max=bound, saturation_aware=True))
+    assert (np.abs(unaware.u) > bound).any()
+    assert (np.abs(aware.u) <= np.array(bound) * (1 + 1e-12)).all()
+    assert np.abs(aware.u_applied).max() <= max(bound) and not np.array_equal(aware.x, unaware.x)
+    # Held on a missing measurement: over the dropout the control does not change and nothing adapts.
+    held = simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=1.0,
+                    faults=Faults(dropouts=[(0.2, 0.3)], hold_missing=True))
+    gap = (held.t >= 0.2) & (held.t < 0.3)
+    assert np.all(held.u[gap] == held.u[np.argmax(gap) - 1])
+    norms = held.parameter_norms[gap]
+    assert np.array_equal(norms, np.broadcast_to(norms[0], norms.shape))
+    with pytest.raises(ValueError, match="native loop"):
+        simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, native=False,
+                 faults=Faults(u_max=1.0, saturation_aware=True))
+    with pytest.raises(nf.DesignError, match="u_max"):
+        Faults(saturation_aware=True)
+    assert pickle.loads(pickle.dumps(Faults(hold_missing=True))) == Faults(hold_missing=True)

@@ -57,18 +57,18 @@ impl Tracker<f64, 2, 2> for Actuated {
             on_missing: self.dropout.map(|(_, _, hold)| hold),
         };
         let report = self.controller.step_with(&x, target, dt, &options)?;
-        let (mut u, in_deadzone, supervised) = (*report.u, report.in_deadzone, report.supervisor.intervened());
+        let mut step = Step::of(&report);
         // The actuator: whatever the controller asked, the plant gets at most the limit.
         if let Some(limits) = self.limits {
-            let before = u;
-            u = u.zip_map(&limits, |v, l| v.clamp(-l, l));
-            self.saturated_steps += u64::from(before != u);
+            let before = step.u;
+            step.u = step.u.zip_map(&limits, |v, l| v.clamp(-l, l));
+            self.saturated_steps += u64::from(before != step.u);
         }
-        Ok(Step {
-            u,
-            in_deadzone,
-            supervised,
-        })
+        Ok(step)
+    }
+
+    fn norms(&self) -> [[f64; 3]; 2] {
+        nfpaper::closed_loop::norms(self.controller.parameters())
     }
 }
 

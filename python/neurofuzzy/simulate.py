@@ -380,6 +380,11 @@ def _python_loop(
     x = np.array(x0, dtype=np.float64)
     if x.shape != (n * p,):
         raise ValueError(f"x0 has shape {x.shape}, needs ({n * p},)")
+    if faults is not None and (faults.saturation_aware or faults.hold_missing):
+        raise ValueError(
+            "faults.saturation_aware and faults.hold_missing need the native loop: a built-in plant tracking its "
+            "own reference and a neurofuzzy Controller"
+        )
     injector = FaultInjector(faults, n * p, n, dt, seed) if faults is not None else None
     loaded: Optional[Any] = None
     payload_at = math.inf

@@ -1834,7 +1834,10 @@ mod tests {
         // The box M widened by ε*, |θc| ≤ 20.05, binds either projection: every step of both ends inside it.
         let theta = text().replace("theta_c = [[-0.5714285714285714", "theta_c = [[-21.0");
         assert_eq!(key(theta.clone()), "parameters.theta_c");
-        assert_eq!(key(theta.replace("\"radial\"", "\"componentwise\"")), "parameters.theta_c");
+        assert_eq!(
+            key(theta.replace("\"radial\"", "\"componentwise\"")),
+            "parameters.theta_c"
+        );
         let riccati = error_of(&text().replacen("riccati = [[[", "riccati = [[[-", 1));
         assert!(
             matches!(riccati, FileError::Invalid { ref key, error: Error::Inconsistent(_) } if key == "riccati"),

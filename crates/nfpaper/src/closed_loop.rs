@@ -73,6 +73,31 @@ pub trait Tracker<T: Real, const P: usize, const U: usize> {
 
     /// The norms `(‖θc_i‖, ‖θa_i‖, ‖ω_i·‖)` of each subsystem's parameters.
     fn norms(&self) -> [[T; 3]; U];
+
+    /// [`track`](Tracker::track) told what the channel knows: the actuator's limits and whether the measurement
+    /// is missing (then `state` holds the last one present). A tracker that cannot use them tracks as
+    /// [`track`](Tracker::track) does.
+    ///
+    /// # Errors
+    /// The controller's step errors.
+    fn track_with(
+        &mut self,
+        state: &SMatrix<T, P, U>,
+        target: &Target<T, Const<P>, Const<U>>,
+        dt: T,
+        _told: &Told<T, U>,
+    ) -> Result<Step<T, U>> {
+        self.track(state, target, dt)
+    }
+}
+
+/// What a channel tells the controller besides the measurement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Told<T, const U: usize> {
+    /// The actuator's limits, if the controller is to know them.
+    pub input_limits: Option<SVector<T, U>>,
+    /// Whether this step's measurement is missing and the controller is to hold.
+    pub missing: bool,
 }
 
 impl<T: Real, const U: usize> Step<T, U> {
@@ -115,6 +140,12 @@ pub trait Channel<T: Real, const N: usize, const U: usize> {
     /// Writes the input the plant receives for the command `u` into `out`; returns whether the actuator
     /// limited it. Called once per step.
     fn actuate(&mut self, u: &SVector<T, U>, out: &mut SVector<T, U>) -> bool;
+
+    /// What the controller is told: the limits (for saturation-aware adaptation) and whether to hold when the
+    /// measurement is missing. The ideal channel tells nothing.
+    fn tells(&self) -> (Option<SVector<T, U>>, bool) {
+        (None, false)
+    }
 }
 
 /// The ideal channel of the paper: exact measurements, the commanded input applied.
@@ -141,6 +172,14 @@ impl<T: Real, const N: usize, const U: usize> Channel<T, N, U> for crate::faults
 
     fn actuate(&mut self, u: &SVector<T, U>, out: &mut SVector<T, U>) -> bool {
         crate::faults::FaultChannel::actuate(self, u.as_slice(), out.as_mut_slice())
+    }
+
+    fn tells(&self) -> (Option<SVector<T, U>>, bool) {
+        let faults = self.faults();
+        let limits = faults
+            .saturation_aware
+            .then(|| SVector::from_fn(|i, _| faults.u_max.get(i).copied().unwrap_or_else(|| T::one() / T::zero())));
+        (limits, faults.hold_missing)
     }
 }
 
@@ -214,18 +253,24 @@ where
     let mut measured = SVector::<T, N>::zeros();
     let mut held = x;
     let mut applied = SVector::<T, U>::zeros();
+    let (input_limits, hold_missing) = channel.tells();
     for k in 0..horizon.steps {
         let t = T::lit(k as f64) * dt;
-        if channel.measure(t, &x, &mut measured) {
+        let present = channel.measure(t, &x, &mut measured);
+        if present {
             held = measured;
         }
+        let told = Told {
+            input_limits,
+            missing: hold_missing && !present,
+        };
         let state = SMatrix::<T, P, U>::from_fn(|r, c| held.get(c * P + r).copied().unwrap_or_else(T::zero));
         let (trajectory, feedforward) = reference.target::<P>(t);
         let target = Target {
             trajectory,
             feedforward,
         };
-        let step = match controller.track(&state, &target, dt) {
+        let step = match controller.track_with(&state, &target, dt, &told) {
             Ok(step) => step,
             Err(error) => {
                 return Outcome {

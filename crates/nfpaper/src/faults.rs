@@ -40,6 +40,12 @@ pub struct Faults<T> {
     pub dropouts: Vec<(T, T)>,
     /// `(t, factor)`: from `t` on the plant carries `factor` times its payload mass.
     pub payload: Option<(T, T)>,
+    /// Whether the controller is told the limits `u_max` (saturation-aware adaptation, nfcore's
+    /// `StepOptions::input_limits`) rather than only the plant receiving the limited input.
+    pub saturation_aware: bool,
+    /// Whether a missing measurement is given to the controller as missing (it holds its last control and does
+    /// not adapt, nfcore's `StepOptions::on_missing`) rather than as the last measurement present.
+    pub hold_missing: bool,
 }
 
 impl<T> Default for Faults<T> {
@@ -52,6 +58,8 @@ impl<T> Default for Faults<T> {
             delay: 0,
             dropouts: Vec::new(),
             payload: None,
+            saturation_aware: false,
+            hold_missing: false,
         }
     }
 }
@@ -145,6 +153,9 @@ impl<T: Real> Faults<T> {
                     "each dropout interval (t_start, t_end) needs t_start < t_end",
                 ));
             }
+        }
+        if self.saturation_aware && self.u_max.is_empty() {
+            return Err(Error::Inconsistent("saturation_aware needs the limits u_max"));
         }
         if let Some((t, factor)) = self.payload {
             if !(t.is_finite() && factor.is_finite()) {

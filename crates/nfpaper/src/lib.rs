@@ -26,7 +26,7 @@ pub mod robot;
 pub mod runtime;
 pub mod summary;
 
-pub use closed_loop::{Channel, Horizon, Ideal, Outcome, Plants, Sample, Step, Tracker, run, run_with};
+pub use closed_loop::{Channel, Horizon, Ideal, Outcome, Plants, Sample, Step, Told, Tracker, run, run_with};
 pub use summary::{Statistics, StepFlags, Summary};
 
 /// The tail statistics of both experiments cover the last 5 s.

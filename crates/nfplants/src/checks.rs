@@ -1,8 +1,9 @@
 //! Parameter and signal checks shared by the plants, and the ranges they enforce.
 //!
-//! The ranges keep every evaluation of the plants finite: with states, inputs and parameters inside them, the
-//! largest intermediate of (57)-(59) stays below 1e60 and the smallest denominator above 1e-13, so an RK4 step
-//! of finite inputs has a finite result (its result is checked as well).
+//! The ranges keep the plants' arithmetic away from overflow and subnormal denominators (a half-length of 5e-324,
+//! a mass of 1e308); inside them the pendulum's RK4 step is finite (property-tested at the extremes), while the
+//! robot's inertia determinant can still cancel at extreme combinations. The checked step therefore checks its
+//! result as well: `Ok` is always finite and in range, anything else an error naming it.
 
 use nfcore::{Error, Real, Result};
 

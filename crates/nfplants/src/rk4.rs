@@ -156,7 +156,7 @@ mod tests {
         }
 
         #[test]
-        fn a_robot_step_within_the_ranges_is_finite(
+        fn a_checked_robot_step_within_the_ranges_is_finite_or_says_so(
             (l1, l2, r1, r2) in (physical(), physical(), physical(), physical()),
             (j1, j2, m1, m2) in (physical(), physical(), physical(), physical()),
             x in proptest::array::uniform4(signed(STATE_MAX)),
@@ -169,13 +169,15 @@ mod tests {
                 disturbance_amplitude: Vector2::repeat(k),
                 ..TwoLinkRobot::default()
             };
-            let mut state = Vector4::from(x);
-            rk4_step(&plant, 0.5, &mut state, &Vector2::from(u), 1e-3);
-            prop_assert!(state.iter().all(|v| v.is_finite()), "{:?}", state);
+            // At the extremes M(q) = 1e30-sized entries can cancel in det M, so the raw step may not be finite;
+            // the checked step then says so, naming the result.
             let mut checked = Vector4::from(x);
             match try_rk4_step(&plant, 0.5, &mut checked, &Vector2::from(u), 1e-3) {
-                Ok(()) => prop_assert_eq!(checked, state),
-                Err(e) => prop_assert!(matches!(e, Error::OutOfRange { name: "x after the step", .. }), "{:?}", e),
+                Ok(()) => prop_assert!(checked.iter().all(|v| v.is_finite() && v.abs() <= STATE_MAX)),
+                Err(e) => prop_assert!(
+                    matches!(e, Error::OutOfRange { name: "x after the step", .. } | Error::NonFinite("x after the step")),
+                    "{:?}", e
+                ),
             }
         }
     }

@@ -96,6 +96,13 @@ impl PerEntry {
 /// payload : (float, float), optional
 ///     ``(t, factor)``: from ``t`` on the plant carries ``factor`` times its payload mass (the robot's ``m2``,
 ///     the pendulum's pole mass; a plant of one's own needs a ``with_payload(factor)`` method).
+/// saturation_aware : bool
+///     Whether the controller is told the limits ``u_max``: its step limits ``u`` itself and adapts with the
+///     limited input, pausing a saturated channel (the controller's saturation policy). Needs ``u_max`` and the
+///     native loop. Default False: only the plant receives the limited input.
+/// hold_missing : bool
+///     Whether a missing measurement is given to the controller as missing: it holds its last control and does
+///     not adapt. Needs the native loop. Default False: the controller is given the last measurement present.
 ///
 /// Raises
 /// ------
@@ -131,6 +138,8 @@ pub struct Faults {
     delay: usize,
     dropouts: Vec<(f64, f64)>,
     payload: Option<(f64, f64)>,
+    saturation_aware: bool,
+    hold_missing: bool,
 }
 
 impl Faults {
@@ -145,6 +154,8 @@ impl Faults {
             delay: self.delay,
             dropouts: self.dropouts.clone(),
             payload: self.payload,
+            saturation_aware: self.saturation_aware,
+            hold_missing: self.hold_missing,
         };
         faults.validate(states, inputs)?;
         Ok(faults)
@@ -166,6 +177,14 @@ impl Faults {
         }
         if let Some(payload) = self.payload {
             kwargs.set_item("payload", payload)?;
+        }
+        for (name, on) in [
+            ("saturation_aware", self.saturation_aware),
+            ("hold_missing", self.hold_missing),
+        ] {
+            if on {
+                kwargs.set_item(name, true)?;
+            }
         }
         Ok(kwargs)
     }
@@ -194,7 +213,8 @@ fn common_length(a: &Option<PerEntry>, b: &Option<PerEntry>, name: &str) -> PyRe
 impl Faults {
     #[new]
     #[pyo3(signature = (*, noise_std = None, quantisation = None, u_max = None, rate_limit = None, delay = None,
-                        dropouts = None, payload = None))]
+                        dropouts = None, payload = None, saturation_aware = false, hold_missing = false))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         noise_std: Option<&Bound<'_, PyAny>>,
         quantisation: Option<&Bound<'_, PyAny>>,
@@ -203,6 +223,8 @@ impl Faults {
         delay: Option<&Bound<'_, PyAny>>,
         dropouts: Option<Vec<(f64, f64)>>,
         payload: Option<(f64, f64)>,
+        saturation_aware: bool,
+        hold_missing: bool,
     ) -> PyResult<Self> {
         let per_state = "one value for every state entry or one each";
         let per_input = "one value for every input or one each";
@@ -233,6 +255,8 @@ impl Faults {
             delay,
             dropouts: dropouts.unwrap_or_default(),
             payload,
+            saturation_aware,
+            hold_missing,
         };
         let states = common_length(&faults.noise_std, &faults.quantisation, "quantisation")?;
         let inputs = common_length(&faults.u_max, &faults.rate_limit, "rate_limit")?;
@@ -282,6 +306,18 @@ impl Faults {
         self.payload
     }
 
+    /// Whether the controller is told the limits ``u_max`` (saturation-aware adaptation).
+    #[getter]
+    fn saturation_aware(&self) -> bool {
+        self.saturation_aware
+    }
+
+    /// Whether a missing measurement makes the controller hold its last control without adapting.
+    #[getter]
+    fn hold_missing(&self) -> bool {
+        self.hold_missing
+    }
+
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let partial = py.import("functools")?.getattr("partial")?;
         let build = partial.call((py.get_type::<Self>(),), Some(&self.kwargs(py)?))?;
@@ -303,6 +339,14 @@ impl Faults {
         }
         if let Some((t, f)) = self.payload {
             parts.push(format!("payload=({t:?}, {f:?})"));
+        }
+        for (name, on) in [
+            ("saturation_aware", self.saturation_aware),
+            ("hold_missing", self.hold_missing),
+        ] {
+            if on {
+                parts.push(format!("{name}=True"));
+            }
         }
         format!("Faults({})", parts.join(", "))
     }
