@@ -60,9 +60,9 @@ impl Tracker<f64, 2, 2> for Actuated {
         let mut step = Step::of(&report);
         // The actuator: whatever the controller asked, the plant gets at most the limit.
         if let Some(limits) = self.limits {
-            let limited = step.u.zip_map(&limits, |v, l| v.clamp(-l, l));
-            self.saturated_steps += u64::from(limited != step.u);
-            step.u = limited;
+            let before = step.u;
+            step.u = step.u.zip_map(&limits, |v, l| v.clamp(-l, l));
+            self.saturated_steps += u64::from(before != step.u);
         }
         Ok(step)
     }
