@@ -328,13 +328,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     camp.add_argument("--out", type=Path, required=True, help="output directory")
     args = parser.parse_args(argv)
     if args.command == "campaign":
-        from neurofuzzy.campaign import run_command
+        from neurofuzzy.campaign import run_command as run_campaign
 
-        return run_command(args, parser)
+        return run_campaign(args, parser)
     if args.command == "design":
-        from neurofuzzy.design_assistant import run_command
+        from neurofuzzy.design_assistant import run_command as run_design
 
-        return run_command(args.spec, args.out)
+        return run_design(args.spec, args.out)
     if args.command == "reproduce":
         if args.duration <= 0:
             parser.error(f"--duration must be positive, got {args.duration}")
