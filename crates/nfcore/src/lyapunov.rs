@@ -21,6 +21,9 @@ where
 
 /// Whether every eigenvalue of `f` has a negative real part (Lyapunov's test, no eigenvalues needed): the
 /// solution `X` of `Fᵀ X + X F + I = 0` exists and is positive definite exactly when `F` is Hurwitz.
+///
+/// The trace, the sum of the eigenvalues, must be negative first: with eigenvalues some 10²⁹ apart the Smith
+/// iteration can round its way to a positive definite `X` that does not solve the equation.
 pub(crate) fn is_hurwitz<T, P>(f: &OMatrix<T, P, P>) -> bool
 where
     T: Real,
@@ -28,7 +31,8 @@ where
     DefaultAllocator: Allocator<P, P> + Allocator<P>,
 {
     let (order, _) = f.shape_generic();
-    lyapunov(f, &OMatrix::identity_generic(order, order)).is_some_and(|x| Cholesky::new(x).is_some())
+    f.trace() < T::zero()
+        && lyapunov(f, &OMatrix::identity_generic(order, order)).is_some_and(|x| Cholesky::new(x).is_some())
 }
 
 /// The solution `X` of the Lyapunov equation `Fᵀ X + X F + C = 0` for a Hurwitz `F`; `None` if `F` is not.
