@@ -30,11 +30,34 @@ pub fn companion(alpha: &[f64]) -> DMatrix<f64> {
     })
 }
 
-/// Whether `alpha` is clearly not Hurwitz: an eigenvalue with real part above `1e-9` of the spectral radius.
-/// `None` where the eigenvalues cannot be computed.
-pub fn clearly_unstable(alpha: &[f64]) -> Option<bool> {
-    let (abscissa, radius) = spectral_abscissa(&companion(alpha))?;
-    Some(abscissa > 1e-9 * radius.max(f64::MIN_POSITIVE))
+/// Whether `s^p + α_p s^(p−1) + … + α_1` is certainly not Hurwitz, by conditions that rounding cannot fake: a
+/// coefficient that is not positive (every Hurwitz polynomial has positive coefficients), and for p = 3 the
+/// Routh condition `α_3 α_2 > α_1` failing by more than a relative 10⁻⁹. `false` means "not shown unstable".
+/// (Eigenvalues are no ground truth here: those of a companion matrix with a repeated root are accurate only to
+/// about `ε^(1/p)`.)
+pub fn certainly_unstable(alpha: &[f64]) -> bool {
+    if alpha.iter().any(|&a| a.is_finite() && a <= 0.0) {
+        return true;
+    }
+    match *alpha {
+        [a1, a2, a3] if a1.is_finite() && a2.is_finite() && a3.is_finite() => a3 * a2 < a1 * (1.0 - 1e-9),
+        _ => false,
+    }
+}
+
+/// Whether the square matrix `a` is certainly not Hurwitz: its trace (the sum of its eigenvalues) is not
+/// negative beyond rounding, or its eigenvalues (Schur form, for orders up to 3 whose eigenvalues are accurate
+/// to about `ε^(1/3)`) include one with real part above 10⁻³ of the spectral radius.
+pub fn certainly_not_hurwitz(a: &DMatrix<f64>) -> bool {
+    if !a.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    let trace = a.trace();
+    let magnitude: f64 = a.diagonal().iter().map(|v| v.abs()).sum();
+    if trace >= -1e-12 * magnitude {
+        return true;
+    }
+    a.nrows() <= 3 && spectral_abscissa(a).is_some_and(|(abscissa, radius)| abscissa > 1e-3 * radius)
 }
 
 /// The relative residual `‖AᵀP + PA + ρ⁻² P b bᵀ P + Q‖_F / ‖Q‖_F` of (35) in f64, and the scale of the

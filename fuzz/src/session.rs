@@ -125,8 +125,9 @@ impl Snapshot {
     }
 }
 
-/// Runs `ops` on `c`, checking every invariant; `budget` caps the steps of this session.
-pub fn run<T, N, P, K, L, M>(c: &mut Controller<T, N, P, K, L, M>, ops: &[Op], budget: usize)
+/// Runs `ops` on `c`, then the closed-loop run `last` with at least 512 steps, checking every invariant;
+/// `budget` caps the steps of this session.
+pub fn run<T, N, P, K, L, M>(c: &mut Controller<T, N, P, K, L, M>, ops: &[Op], last: &Run, budget: usize)
 where
     T: Real,
     N: DimMul<N>,
@@ -147,6 +148,11 @@ where
         }
         session.apply(c, op);
     }
+    let last = Run {
+        steps: last.steps.max(512),
+        ..last.clone()
+    };
+    session.closed_loop(c, &last);
 }
 
 struct Session {
@@ -212,13 +218,13 @@ impl Session {
             }
             Op::SetParameters(values, wrong_rules) => self.set_parameters(c, values, *wrong_rules),
             Op::SetCounters(v) => {
-                let counters = Counters {
-                    steps: v[0],
-                    adaptations: v[1],
-                    deadzone: v[2],
-                    supervisor_interventions: v[3],
-                    projections: v[4],
-                };
+                // Every total the fuzzed values name; any others keep their value.
+                let mut counters = c.counters();
+                counters.steps = v[0];
+                counters.adaptations = v[1];
+                counters.deadzone = v[2];
+                counters.supervisor_interventions = v[3];
+                counters.projections = v[4];
                 c.set_counters(counters);
                 assert_eq!(c.counters(), counters);
             }

@@ -8,10 +8,23 @@ use nfcore::{Parameters, Real, riccati};
 use crate::checks;
 use crate::count;
 use crate::num::{Num, cycle};
-use crate::session::{self, Op};
+use crate::session::{self, Op, Run};
 use crate::spec::{self, AlphaSpec, DesignSpec, InitialSpec, LabelSpec, RiccatiSpec, ShapeSpec, Sizes, SupervisorSpec};
 
-/// Steps per input of the step targets (a closed-loop run takes up to 2048).
+/// Whether `NFCORE_FUZZ_PRINT` is set: each target then prints its decoded input (to read a reproducer).
+fn print_inputs() -> bool {
+    static PRINT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *PRINT.get_or_init(|| std::env::var_os("NFCORE_FUZZ_PRINT").is_some())
+}
+
+/// Prints `value` when [`print_inputs`].
+fn show(value: &impl core::fmt::Debug) {
+    if print_inputs() {
+        eprintln!("{value:#?}");
+    }
+}
+
+/// Steps per input of the step targets: the calls, then a closed-loop run of 512 to 2047 steps.
 const STEP_BUDGET: usize = 20_000;
 /// Steps per input of the design target, whose designs may be large.
 const DESIGN_STEP_BUDGET: usize = 256;
@@ -41,7 +54,7 @@ pub fn reference_design() -> DesignSpec {
 }
 
 /// A session on the fuzzed design (or the reference design where it is refused).
-fn session_on<T, N, P, K, L, M>(spec: &DesignSpec, sizes: &Sizes, ops: &[Op], budget: usize)
+fn session_on<T, N, P, K, L, M>(spec: &DesignSpec, sizes: &Sizes, ops: &[Op], run: &Run, budget: usize)
 where
     T: Real,
     N: DimMul<N>,
@@ -56,7 +69,7 @@ where
         panic!("the reference design was refused at {sizes:?}");
     };
     let mut c = spec::controller(design, parameters);
-    session::run(&mut c, ops, budget);
+    session::run(&mut c, ops, run, budget);
 }
 
 /// `step_fixed`: `Const` sizes, f64 and f32: (n, p) = (2, 2) with 3 × 3 rules over two inputs, or (1, 3) with
@@ -69,7 +82,9 @@ pub fn step_fixed(data: &[u8]) {
 fn fixed(mut u: Unstructured<'_>) -> ArbResult<()> {
     let (single, f32): (bool, bool) = u.arbitrary()?;
     let spec = DesignSpec::arbitrary(&mut u)?;
+    let run = Run::arbitrary(&mut u)?;
     let ops = Vec::<Op>::arbitrary_take_rest(u)?;
+    show(&(single, f32, &spec, &run, &ops));
     let two = Sizes {
         subsystems: 2,
         order: 2,
@@ -81,10 +96,10 @@ fn fixed(mut u: Unstructured<'_>) -> ArbResult<()> {
         labels: vec![5],
     };
     match (single, f32) {
-        (false, false) => session_on::<f64, U2, U2, U2, Const<6>, Const<9>>(&spec, &two, &ops, STEP_BUDGET),
-        (false, true) => session_on::<f32, U2, U2, U2, Const<6>, Const<9>>(&spec, &two, &ops, STEP_BUDGET),
-        (true, false) => session_on::<f64, U1, U3, U1, Const<5>, Const<5>>(&spec, &one, &ops, STEP_BUDGET),
-        (true, true) => session_on::<f32, U1, U3, U1, Const<5>, Const<5>>(&spec, &one, &ops, STEP_BUDGET),
+        (false, false) => session_on::<f64, U2, U2, U2, Const<6>, Const<9>>(&spec, &two, &ops, &run, STEP_BUDGET),
+        (false, true) => session_on::<f32, U2, U2, U2, Const<6>, Const<9>>(&spec, &two, &ops, &run, STEP_BUDGET),
+        (true, false) => session_on::<f64, U1, U3, U1, Const<5>, Const<5>>(&spec, &one, &ops, &run, STEP_BUDGET),
+        (true, true) => session_on::<f32, U1, U3, U1, Const<5>, Const<5>>(&spec, &one, &ops, &run, STEP_BUDGET),
     }
     Ok(())
 }
@@ -100,11 +115,13 @@ fn dynamic(mut u: Unstructured<'_>) -> ArbResult<()> {
     let f32: bool = u.arbitrary()?;
     let sizes = Sizes::arbitrary_within(&mut u, 3, 3, 3, 4)?;
     let spec = DesignSpec::arbitrary(&mut u)?;
+    let run = Run::arbitrary(&mut u)?;
     let ops = Vec::<Op>::arbitrary_take_rest(u)?;
+    show(&(f32, &sizes, &spec, &run, &ops));
     if f32 {
-        session_on::<f32, Dyn, Dyn, Dyn, Dyn, Dyn>(&spec, &sizes, &ops, STEP_BUDGET);
+        session_on::<f32, Dyn, Dyn, Dyn, Dyn, Dyn>(&spec, &sizes, &ops, &run, STEP_BUDGET);
     } else {
-        session_on::<f64, Dyn, Dyn, Dyn, Dyn, Dyn>(&spec, &sizes, &ops, STEP_BUDGET);
+        session_on::<f64, Dyn, Dyn, Dyn, Dyn, Dyn>(&spec, &sizes, &ops, &run, STEP_BUDGET);
     }
     Ok(())
 }
@@ -125,16 +142,18 @@ fn design_case(mut u: Unstructured<'_>) -> ArbResult<()> {
         Sizes::arbitrary_within(&mut u, 4, 6, 4, 4)?
     };
     let spec = DesignSpec::arbitrary(&mut u)?;
+    let run = Run::arbitrary(&mut u)?;
     let ops = Vec::<Op>::arbitrary_take_rest(u)?;
+    show(&(f32, &sizes, &spec, &run, &ops));
     if f32 {
-        accepted_design::<f32>(&spec, &sizes, &ops);
+        accepted_design::<f32>(&spec, &sizes, &ops, &run);
     } else {
-        accepted_design::<f64>(&spec, &sizes, &ops);
+        accepted_design::<f64>(&spec, &sizes, &ops, &run);
     }
     Ok(())
 }
 
-fn accepted_design<T: Real>(spec: &DesignSpec, sizes: &Sizes, ops: &[Op]) {
+fn accepted_design<T: Real>(spec: &DesignSpec, sizes: &Sizes, ops: &[Op], run: &Run) {
     let Some((design, parameters)) = spec::build::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(spec, sizes) else {
         return;
     };
@@ -144,12 +163,12 @@ fn accepted_design<T: Real>(spec: &DesignSpec, sizes: &Sizes, ops: &[Op]) {
     for column in design.alpha().column_iter() {
         let alpha: Vec<f64> = column.iter().map(|v| v.to_f64()).collect();
         assert!(
-            checks::clearly_unstable(&alpha) != Some(true),
+            !checks::certainly_unstable(&alpha),
             "a design was accepted with alpha = {alpha:?}, which is not Hurwitz"
         );
     }
     let mut c = spec::controller(design, parameters);
-    session::run(&mut c, ops, DESIGN_STEP_BUDGET);
+    session::run(&mut c, ops, run, DESIGN_STEP_BUDGET);
 }
 
 /// The input of the `riccati` target.
@@ -176,6 +195,7 @@ pub struct RiccatiInput {
 /// residual, and its closed loop `A + ρ⁻² b bᵀ P` is Hurwitz; an `Ok` γ* is finite and below ρ.
 pub fn riccati(data: &[u8]) {
     if let Ok(input) = RiccatiInput::arbitrary_take_rest(Unstructured::new(data)) {
+        show(&input);
         match (input.fixed, input.f32) {
             (true, false) => riccati_case::<f64, U3>(&input, U3),
             (true, true) => riccati_case::<f32, U3>(&input, U3),
@@ -214,14 +234,13 @@ where
     let rho = T::lit(input.rho.get());
     let to_f64 = |m: &OMatrix<T, P, P>| DMatrix::from_fn(p, p, |r, c| m[(r, c)].to_f64());
     let eps = T::default_epsilon().to_f64();
+    let unstable = match &input.a {
+        Some(_) => checks::certainly_not_hurwitz(&to_f64(&a)),
+        None => checks::certainly_unstable(&alpha.iter().map(|v| v.to_f64()).collect::<Vec<_>>()),
+    };
     if let Ok(gamma) = riccati::gamma_star(&a, &b, &q) {
         assert!(gamma.is_finite() && gamma >= T::zero(), "gamma_star: Ok({gamma:?})");
-        if let Some((abscissa, radius)) = checks::spectral_abscissa(&to_f64(&a)) {
-            assert!(
-                abscissa <= 1e-6 * radius,
-                "gamma_star: Ok for A with an eigenvalue at re = {abscissa}"
-            );
-        }
+        assert!(!unstable, "gamma_star: Ok for an A that is not Hurwitz");
     }
     let Ok(solution) = riccati::solve(&a, &b, &q, rho) else {
         return;
@@ -287,6 +306,8 @@ pub struct RestoreInput {
     pub values: Vec<Num>,
     /// The design of the session.
     pub design: DesignSpec,
+    /// The closed-loop run after the calls.
+    pub run: Run,
     /// The calls; a checkpoint round trip follows the last.
     pub ops: Vec<Op>,
 }
@@ -296,6 +317,7 @@ pub struct RestoreInput {
 /// checkpoint round trip.
 pub fn restore(data: &[u8]) {
     if let Ok(input) = RestoreInput::arbitrary_take_rest(Unstructured::new(data)) {
+        show(&input);
         if input.f32 {
             restore_case::<f32>(&input);
         } else {
@@ -335,6 +357,6 @@ fn restore_case<T: Real>(input: &RestoreInput) {
         order: 2,
         labels: vec![3, 3],
     };
-    session_on::<T, U2, U2, U2, Const<6>, Const<9>>(&input.design, &sizes, &ops, 4096);
-    session_on::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(&input.design, &sizes, &ops, 4096);
+    session_on::<T, U2, U2, U2, Const<6>, Const<9>>(&input.design, &sizes, &ops, &input.run, 4096);
+    session_on::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(&input.design, &sizes, &ops, &input.run, 4096);
 }
