@@ -266,7 +266,8 @@ impl Session {
         self.before.take(c);
         let before = self.before.counters;
         let frozen = c.frozen();
-        let parameter_count = c.design().rules() * (2 * c.design().subsystems() + c.design().subsystems().pow(2));
+        let c_subsystems = c.design().subsystems();
+        let parameter_count = c.design().rules() * (2 * c_subsystems + c_subsystems.pow(2));
         let result = c.step(x, reference, dt);
         count::step(result.is_ok());
         match result {
@@ -281,9 +282,12 @@ impl Session {
                     "step: Ok with a non-finite sigma"
                 );
                 assert!(report.lyapunov.is_finite(), "step: Ok with a non-finite V");
+                // Component-wise: components; radial: also one per subsystem whose factor acted.
+                let most = parameter_count + c_subsystems;
                 assert!(
-                    report.projected <= parameter_count,
-                    "step: more projections than parameters"
+                    report.projected <= most,
+                    "step: {} projections, more than {most}",
+                    report.projected
                 );
                 let (adapted, in_deadzone, intervened) =
                     (report.adapted, report.in_deadzone, report.supervisor.intervened());
