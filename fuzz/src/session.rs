@@ -365,6 +365,9 @@ impl Session {
     {
         let (n, p) = (c.design().subsystems(), c.design().order());
         let steps = (usize::from(run.steps) % 2048 + 1).min(self.budget);
+        if steps == 0 {
+            return;
+        }
         let dt = run.dt.pos();
         let (amplitude, frequency) = (run.amplitude.get(), run.frequency.get());
         let g: Vec<f64> = (0..n * n)
