@@ -121,7 +121,17 @@ PENDULUM = GridRuleBase([0, 1], [[Membership.gaussian(c, 1.0) for c in (-1.0, 0.
         (lambda: GridRuleBase([], []), DesignError, "number of inputs"),
         (lambda: GridRuleBase([0], [[]]), DesignError, "number of labels"),
         (lambda: GridRuleBase([-1], [[Membership.gaussian(0.0, 1.0)]]), DesignError, r"`inputs\[0\]` = -1"),
-        (lambda: GridRuleBase([0], [["NB"]]), TypeError, "labels"),
+        (lambda: GridRuleBase([0], [["NB"]]), TypeError, r"`labels\[0\]\[0\]` must be a Membership or an LrSet, got str"),
+        (lambda: GridRuleBase("01", [[Membership.gaussian(0.0, 1.0)]]), TypeError, "`inputs` must be a list of int"),
+        (lambda: GridRuleBase([True], [[Membership.gaussian(0.0, 1.0)]]), TypeError, r"`inputs\[0\]` must be an int, got bool"),
+        (
+            lambda: GridRuleBase(list(range(40)), [[Membership.gaussian(0.0, 1.0)] * 2] * 40),
+            DesignError,
+            "more than 1048576 rules",
+        ),
+        (lambda: PENDULUM.rule_labels(True), TypeError, "`rule` must be an int, got bool"),
+        (lambda: PENDULUM.labels(2**70), IndexError, "`k`"),
+        (lambda: PENDULUM.rule_index([0, 1.0]), TypeError, r"`labels\[1\]` must be an int, got float"),
     ],
 )
 def test_bad_input_raises_its_exception_naming_the_argument(
@@ -130,3 +140,14 @@ def test_bad_input_raises_its_exception_naming_the_argument(
     assert callable(call)
     with pytest.raises(error, match=message):
         call()
+
+
+def test_plain_data_round_trips() -> None:
+    data = PENDULUM.to_dict()
+    assert data["inputs"] == PENDULUM.input_indices and len(data["labels"]) == PENDULUM.inputs
+    again = GridRuleBase.from_dict(data)
+    assert again.to_dict() == data and again.firing_strengths([0.1, -0.2]).tolist() == PENDULUM.firing_strengths([0.1, -0.2]).tolist()
+    with pytest.raises(DesignError, match="`rule_base.extra` is not a key"):
+        GridRuleBase.from_dict({**data, "extra": 1})
+    with pytest.raises(DesignError, match="`rule_base.labels\\[0\\]\\[0\\].kind`"):
+        GridRuleBase.from_dict({**data, "labels": [[{"kind": "triangle"}]] * 2})

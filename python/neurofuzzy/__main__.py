@@ -6,6 +6,7 @@
     python -m neurofuzzy inference                         the same
     python -m neurofuzzy reproduce {pendulum,robot,all} --out DIR [--seed N ...] [--duration S]
     python -m neurofuzzy bench [--quick] [--out FILE.json]
+    python -m neurofuzzy design SPEC.toml [--out DESIGN.toml]   the design assistant's report (and design file)
 
 ``reproduce`` runs the experiments of :mod:`neurofuzzy.paper` (adaptive and with adaptation frozen), writes the
 figures as PNG files and the statistics of every run to ``DIR/summary.json``; the figures need the ``plot`` extra
@@ -36,7 +37,7 @@ from neurofuzzy import GridRuleBase, Membership, Shape, __version__
 
 NAMES = ("NB", "NS", "ZE", "PS", "PB")
 
-#: The tail of ``rms_error_last_5s`` in a run's summary, s.
+#: The tail of the ``..._last_5s`` statistics in a run's summary, s.
 TAIL_S = 5.0
 
 #: The legend label of the runs with adaptation frozen.
@@ -120,8 +121,8 @@ def reproduce(
     if duration <= TAIL_S:
         tail_label = "RMS (whole run)"
         print(
-            f"note: a {duration:g} s run is not longer than the {TAIL_S:g} s tail, so rms_error_last_5s covers "
-            f"the whole run (tail_s = {duration:g} in summary.json)",
+            f"note: a {duration:g} s run is not longer than the {TAIL_S:g} s tail, so the statistics of the last "
+            f"5 s cover the whole run (tail_s = {duration:g} in summary.json)",
             flush=True,
         )
     else:
@@ -263,7 +264,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     argv : sequence of str, optional
         The arguments; default ``sys.argv[1:]``.
     """
-    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, a benchmark, and a one-inference demo."
+    description = "The reproduction of section 7 of Tsai, Liu, Tseng and Lin, the design assistant, a benchmark and a "
+    description += "one-inference demo."
     parser = argparse.ArgumentParser(prog="python -m neurofuzzy", description=description)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", help="one of these (default: inference)")
     commands.add_parser(
@@ -294,7 +296,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             description="Runs benches/python/pybench.py of the checkout it is started in (docs/benchmarks-python.md).",
         )
     )
+    design = commands.add_parser("design", help="design a controller for the plant described in a spec file")
+    design.add_argument("spec", type=Path, help="the plant spec (TOML, the fields of neurofuzzy.PlantSpec)")
+    design.add_argument("--out", type=Path, help="write the design with its initial parameters to this file")
     args = parser.parse_args(argv)
+    if args.command == "design":
+        from neurofuzzy.design_assistant import run_command
+
+        return run_command(args.spec, args.out)
     if args.command == "reproduce":
         if args.duration <= 0:
             parser.error(f"--duration must be positive, got {args.duration}")
