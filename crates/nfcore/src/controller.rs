@@ -81,7 +81,7 @@ where
     pub r: &'a OVector<T, N>,
 }
 
-/// Running totals since construction or the last [`Controller::reset_counters`].
+/// Running totals since construction or the last [`Controller::reset_counters`]; each saturates at `u64::MAX`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counters {
     /// Steps taken.
@@ -426,13 +426,16 @@ where
         self.commit();
         self.sigma.copy_from(&self.next_sigma);
         self.lyapunov = lyapunov;
+        // Saturating: a total restored near u64::MAX stays there rather than overflow (a panic in debug builds).
         let c = &mut self.counters;
-        c.steps += 1;
-        c.adaptations += u64::from(adapted);
-        c.deadzone += u64::from(in_deadzone);
-        c.supervisor_interventions += u64::from(supervisor.intervened());
-        c.projections += projected as u64;
-        c.saturated += u64::from(saturated > 0);
+        c.steps = c.steps.saturating_add(1);
+        c.adaptations = c.adaptations.saturating_add(u64::from(adapted));
+        c.deadzone = c.deadzone.saturating_add(u64::from(in_deadzone));
+        c.supervisor_interventions = c
+            .supervisor_interventions
+            .saturating_add(u64::from(supervisor.intervened()));
+        c.projections = c.projections.saturating_add(projected as u64);
+        c.saturated = c.saturated.saturating_add(u64::from(saturated > 0));
         Ok(StepReport {
             u: &self.u,
             sigma: &self.sigma,
@@ -457,8 +460,8 @@ where
         if hold == Hold::Zero {
             self.u.fill(T::zero());
         }
-        self.counters.steps += 1;
-        self.counters.missing += 1;
+        self.counters.steps = self.counters.steps.saturating_add(1);
+        self.counters.missing = self.counters.missing.saturating_add(1);
         StepReport {
             u: &self.u,
             sigma: &self.sigma,
