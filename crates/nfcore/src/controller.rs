@@ -342,7 +342,7 @@ where
 
     /// [`Self::step`] with the extensions of [`StepOptions`]: input limits (the returned `u` is limited, the
     /// regressor uses the limited input, and saturated channels adapt by the [`crate::Saturation`] policy) and a
-    /// missing measurement (a NaN in `x` holds the control, as [`Self::missing_step`]).
+    /// missing measurement (a NaN in `x` holds the control, as [`Self::missing_step`], within this step's limits).
     ///
     /// # Errors
     /// As [`Self::step`]; [`Error::Dimension`] or [`Error::OutOfRange`] for input limits that are not one
@@ -361,6 +361,10 @@ where
             && x.iter().any(|v| v.partial_cmp(v).is_none())
         {
             self.check_sizes(x, reference)?;
+            if let Some(limits) = options.input_limits {
+                // The held control obeys this step's limits too.
+                limit(&mut self.u, limits, &mut self.saturated);
+            }
             return Ok(self.missing_step(hold));
         }
         self.check_inputs(x, reference)?;
