@@ -287,7 +287,8 @@ where
     /// A rule with ω_ii^j = 0 has no location; it is written as 0.
     ///
     /// # Errors
-    /// [`Error::Dimension`] if `i ≥ n` or `out` is not `m` long.
+    /// [`Error::Dimension`] if `i ≥ n` or `out` is not `m` long; [`Error::Overflow`] when a location lies beyond
+    /// the scalar's range (a credit ω_ii^j near 0), with `out` then written up to that rule.
     pub fn implication_locations(&self, i: usize, out: &mut [T]) -> Result<()> {
         let n = self.design.subsystems();
         if i >= n {
@@ -315,6 +316,9 @@ where
             } else {
                 lmom_location(tc / w, ta / w, self.design.shape, a)
             };
+            if !c.is_finite() {
+                return Err(Error::Overflow("implication location (23), theta_c / omega_ii"));
+            }
         }
         Ok(())
     }
