@@ -5,7 +5,7 @@
 use arbitrary::Arbitrary;
 use nalgebra::{DefaultAllocator, Dim, DimMul, OMatrix, OVector, U1};
 use nfcore::dims::ControllerAllocator;
-use nfcore::{Controller, Counters, Parameters, Projection, Real, Reference};
+use nfcore::{Controller, Counters, Hold, Parameters, Projection, Real, Reference, Saturation, StepOptions};
 
 use crate::count;
 use crate::num::{Num, cycle};
@@ -17,6 +17,30 @@ pub enum ParameterValue {
     Value(Num),
     /// The widened bound `±(M + ε*)` moved by `k` units in the last place (outside for k > 0).
     Edge(bool, i8),
+}
+
+/// Fuzzed options of a step (`step_with`): input limits, the saturation policy, and what a NaN measurement
+/// means.
+#[derive(Arbitrary, Clone, Debug, PartialEq)]
+pub struct Options {
+    /// The input limits `u_max,i` (cycling; hostile values included), or none.
+    pub limits: Option<Vec<Num>>,
+    /// The saturation policy (mod 3).
+    pub saturation: u8,
+    /// `Some(zero)`: a NaN in x is a missing measurement, held at 0 (`true`) or at the last control.
+    pub on_missing: Option<bool>,
+}
+
+fn saturation(k: u8) -> Saturation {
+    match k % 3 {
+        0 => Saturation::Regressor,
+        1 => Saturation::PauseChannel,
+        _ => Saturation::PauseAll,
+    }
+}
+
+fn hold(zero: bool) -> Hold {
+    if zero { Hold::Zero } else { Hold::Last }
 }
 
 /// A closed-loop run: the plant `y_i^(p) = drift · sin(y_i) + Σ_j g_ij u_j` (g = I + the fuzzed coupling)
@@ -42,6 +66,10 @@ pub struct Run {
     pub seed: u32,
     /// At step `.0 mod steps`, state entry `.1` is replaced by `.2`.
     pub spike: Option<(u16, u8, Num)>,
+    /// The same input limit on every channel, and the saturation policy (`step_with`).
+    pub limit: Option<(Num, u8)>,
+    /// Steps `.0` to `.0 + .1` (mod steps) have no measurement: NaN in x, held by `.2` (`step_with`).
+    pub dropout: Option<(u16, u8, bool)>,
 }
 
 /// One call on the controller.
@@ -60,7 +88,11 @@ pub enum Op {
         dt: Num,
         /// A wrong runtime shape (added to rows, columns of x).
         resize: Option<(u8, u8)>,
+        /// `step_with` these options rather than `step`.
+        options: Option<Options>,
     },
+    /// `missing_step(hold)`, holding at 0 (`true`) or at the last control.
+    Missing(bool),
     /// A closed-loop run.
     Run(Run),
     /// `evaluate(x, reference)`.
@@ -180,6 +212,7 @@ impl Session {
                 feedforward,
                 dt,
                 resize,
+                options,
             } => {
                 let (rows, cols) = match resize {
                     Some((r, k)) if P::try_to_usize().is_none() && N::try_to_usize().is_none() => {
@@ -192,8 +225,26 @@ impl Session {
                     trajectory: matrix::<T, P, N>(rows, cols, trajectory),
                     feedforward: matrix::<T, N, U1>(cols, 1, feedforward),
                 };
-                self.step(c, &x, &reference, T::lit(dt.get()));
+                let limits = options
+                    .as_ref()
+                    .and_then(|o| o.limits.as_ref())
+                    .map(|l| matrix::<T, N, U1>(cols, 1, l));
+                let step_options = StepOptions {
+                    input_limits: limits.as_ref(),
+                    saturation: options
+                        .as_ref()
+                        .map_or(Saturation::default(), |o| saturation(o.saturation)),
+                    on_missing: options.as_ref().and_then(|o| o.on_missing).map(hold),
+                };
+                self.step(
+                    c,
+                    &x,
+                    &reference,
+                    T::lit(dt.get()),
+                    options.is_some().then_some(&step_options),
+                );
             }
+            Op::Missing(zero) => self.missing(c, *zero),
             Op::Run(run) => self.closed_loop(c, run),
             Op::Evaluate {
                 x,
@@ -252,6 +303,7 @@ impl Session {
         x: &OMatrix<T, P, N>,
         reference: &Reference<T, P, N>,
         dt: T,
+        options: Option<&StepOptions<'_, T, N>>,
     ) -> bool
     where
         T: Real,
@@ -268,7 +320,10 @@ impl Session {
         let frozen = c.frozen();
         let c_subsystems = c.design().subsystems();
         let parameter_count = c.design().rules() * (2 * c_subsystems + c_subsystems.pow(2));
-        let result = c.step(x, reference, dt);
+        let result = match options {
+            Some(options) => c.step_with(x, reference, dt, options),
+            None => c.step(x, reference, dt),
+        };
         count::step(result.is_ok());
         match result {
             Ok(report) => {
@@ -291,6 +346,14 @@ impl Session {
                 );
                 let (adapted, in_deadzone, intervened) =
                     (report.adapted, report.in_deadzone, report.supervisor.intervened());
+                let (saturated, measured) = (report.saturated, report.measured);
+                assert!(saturated <= c_subsystems, "step: more saturated channels than inputs");
+                if let Some(limits) = options.and_then(|o| o.input_limits) {
+                    for (u, l) in report.u.iter().zip(limits.iter()) {
+                        assert!(u.abs() <= *l, "step_with: |u| = {u:?} above its limit {l:?}");
+                    }
+                }
+                assert!(measured || !adapted, "step: adapted without a measurement");
                 assert!(
                     !(adapted && (frozen || in_deadzone)),
                     "step: adapted while frozen or in the deadzone"
@@ -298,22 +361,16 @@ impl Session {
                 let projected = report.projected as u64;
                 in_box(c);
                 let after = c.counters();
-                if before.steps < u64::MAX {
-                    assert_eq!(after.steps, before.steps + 1, "step: the step counter");
-                }
-                if before.adaptations < u64::MAX && before.deadzone < u64::MAX {
-                    assert_eq!(after.adaptations, before.adaptations + u64::from(adapted));
-                    assert_eq!(after.deadzone, before.deadzone + u64::from(in_deadzone));
-                }
-                if before.supervisor_interventions < u64::MAX {
-                    assert_eq!(
-                        after.supervisor_interventions,
-                        before.supervisor_interventions + u64::from(intervened)
-                    );
-                }
-                if before.projections <= u64::MAX - projected {
-                    assert_eq!(after.projections, before.projections + projected);
-                }
+                let expected = Counters {
+                    steps: before.steps.saturating_add(1),
+                    adaptations: before.adaptations.saturating_add(u64::from(adapted)),
+                    deadzone: before.deadzone.saturating_add(u64::from(in_deadzone)),
+                    supervisor_interventions: before.supervisor_interventions.saturating_add(u64::from(intervened)),
+                    projections: before.projections.saturating_add(projected),
+                    saturated: before.saturated.saturating_add(u64::from(saturated > 0)),
+                    missing: before.missing.saturating_add(u64::from(!measured)),
+                };
+                assert_eq!(after, expected, "step: the counters");
                 if !adapted {
                     // The parameters come first in the snapshot: they must not have moved.
                     self.after.take(c);
@@ -383,6 +440,13 @@ impl Session {
         };
         let mut u = vec![0.0_f64; n];
         let mut failures = 0;
+        let limits = run
+            .limit
+            .map(|(l, _)| OVector::<T, N>::from_element_generic(N::from_usize(n), U1, T::lit(l.pos())));
+        let dropout = run.dropout.map(|(from, len, zero)| {
+            let from = usize::from(from) % steps;
+            (from, from + usize::from(len), hold(zero))
+        });
         for k in 0..steps {
             let t = k as f64 * dt;
             for i in 0..n {
@@ -411,7 +475,17 @@ impl Session {
                 let len = x.len();
                 x[usize::from(index) % len] = T::lit(value.get());
             }
-            if self.step(c, &x, &reference, T::lit(dt)) {
+            let missing = dropout.filter(|&(from, to, _)| (from..to).contains(&k));
+            if missing.is_some() {
+                x[0] = T::lit(f64::NAN);
+            }
+            let options = StepOptions {
+                input_limits: limits.as_ref(),
+                saturation: run.limit.map_or(Saturation::default(), |(_, k)| saturation(k)),
+                on_missing: missing.map(|(_, _, h)| h),
+            };
+            let with = limits.is_some() || missing.is_some();
+            if self.step(c, &x, &reference, T::lit(dt), with.then_some(&options)) {
                 failures = 0;
                 for (ui, &v) in u.iter_mut().zip(c.control().iter()) {
                     *ui = v.to_f64();
@@ -437,6 +511,49 @@ impl Session {
                 break;
             }
         }
+    }
+
+    /// `missing_step`: never fails, counts a step and a missing measurement, adapts nothing, and holds the
+    /// control at 0 or as it was.
+    fn missing<T, N, P, K, L, M>(&mut self, c: &mut Controller<T, N, P, K, L, M>, zero: bool)
+    where
+        T: Real,
+        N: DimMul<N>,
+        P: Dim,
+        K: Dim,
+        L: Dim,
+        M: Dim,
+        DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+    {
+        self.before.take(c);
+        let before = c.counters();
+        let last: Vec<u64> = c.control().iter().map(|&v| bits(v)).collect();
+        let report = c.missing_step(hold(zero));
+        count::step(true);
+        assert!(
+            !report.measured && !report.adapted,
+            "missing_step: reported a measurement or an update"
+        );
+        assert!(report.u.iter().all(|v| v.is_finite()), "missing_step: a non-finite u");
+        let held: Vec<u64> = report.u.iter().map(|&v| bits(v)).collect();
+        if zero {
+            assert!(
+                report.u.iter().all(|&v| v == T::zero()),
+                "missing_step: Hold::Zero gave u != 0"
+            );
+        } else {
+            assert_eq!(held, last, "missing_step: Hold::Last changed u");
+        }
+        let after = c.counters();
+        assert_eq!(after.steps, before.steps.saturating_add(1), "missing_step: steps");
+        assert_eq!(after.missing, before.missing.saturating_add(1), "missing_step: missing");
+        self.after.take(c);
+        let len = c.parameters().theta_c.len() + c.parameters().theta_a.len() + c.parameters().omega.len();
+        assert_eq!(
+            self.before.bits[..len],
+            self.after.bits[..len],
+            "missing_step: the parameters moved"
+        );
     }
 
     fn set_parameters<T, N, P, K, L, M>(
@@ -527,8 +644,8 @@ impl Session {
         };
         let dt = T::lit(1e-3);
         let mut twin = c.clone();
-        let a = self.step(&mut twin, &x, &reference, dt);
-        let b = self.step(&mut restored, &x, &reference, dt);
+        let a = self.step(&mut twin, &x, &reference, dt, None);
+        let b = self.step(&mut restored, &x, &reference, dt, None);
         assert_eq!(a, b, "restore: one step succeeded, the other failed");
         assert!(
             same_bits(twin.parameters(), restored.parameters()),
