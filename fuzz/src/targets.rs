@@ -28,6 +28,8 @@ fn show(value: &impl core::fmt::Debug) {
 const STEP_BUDGET: usize = 20_000;
 /// Steps per input of the design target, whose designs may be large.
 const DESIGN_STEP_BUDGET: usize = 256;
+/// Parameter updates per input of the design target (steps × learned parameters).
+const DESIGN_UPDATE_BUDGET: usize = 1 << 20;
 
 /// The design every step target falls back to when the fuzzed one is refused, so that every input steps a
 /// controller: three TYPE III labels per input, poles at −5, Q = 10 I, ρ = 10.
@@ -167,8 +169,12 @@ fn accepted_design<T: Real>(spec: &DesignSpec, sizes: &Sizes, ops: &[Op], run: &
             "a design was accepted with alpha = {alpha:?}, which is not Hurwitz"
         );
     }
+    // A step costs about one update per learned parameter: large designs get fewer steps, so that no input
+    // runs for seconds (the ceilings allow 2²⁴ parameters).
+    let (n, m) = (design.subsystems(), design.rules());
+    let budget = (DESIGN_UPDATE_BUDGET / (m * (2 * n + n * n)).max(1)).clamp(1, DESIGN_STEP_BUDGET);
     let mut c = spec::controller(design, parameters);
-    session::run(&mut c, ops, run, DESIGN_STEP_BUDGET);
+    session::run(&mut c, ops, run, budget);
 }
 
 /// The input of the `riccati` target.
