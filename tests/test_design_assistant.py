@@ -261,7 +261,7 @@ def test_the_command_prints_the_report_and_writes_a_controller_file(tmp_path: Pa
 def test_fixed_spreads_from_zero_credits_beat_adapted_spreads_from_unit_credits() -> None:
     # The measurement behind the adapted blocks: the README's example plant and controller, 30 s.
     class Plant:
-        n_states, n_inputs, relative_degree = 2, 1, 2
+        states, subsystems, order = 2, 1, 2
 
         def derivative(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
             return np.array([x[1], -3.0 * np.sin(x[0]) - 0.5 * x[1] + (1.5 + 0.5 * np.cos(x[0])) * u[0]])

@@ -149,14 +149,17 @@ macro_rules! timed_tracker {
                 dt: T,
             ) -> Result<Step<T, { $subsystems }>> {
                 let start = self.clock.now();
-                let step = self.controller.step(state, target, dt).map(|report| Step {
-                    u: *report.u,
-                    in_deadzone: report.in_deadzone,
-                    supervised: report.supervisor.intervened(),
-                });
+                let step = self
+                    .controller
+                    .step(state, target, dt)
+                    .map(|report| Step::of(&report));
                 let ticks = self.clock.since(start);
                 self.cost.add(ticks);
                 step
+            }
+
+            fn norms(&self) -> [[T; 3]; { $subsystems }] {
+                nfpaper::closed_loop::norms(self.controller.parameters())
             }
         }
     };
