@@ -100,10 +100,14 @@ fn a_short_diverged_or_different_run_is_rejected() {
         rms_error: ROBOT.rms,
         max_error: [1.5, 2.2],
         rms_error_tail: ROBOT.tail_rms,
+        max_error_tail: [0.1; 2],
         peak_u: [257.0, 285.0],
+        time_saturated: 0.0,
         deadzone_fraction: 0.5,
         supervisor_interventions: 0,
+        projections: 0,
         steps: STEPS,
+        diverged_at: None,
     };
     assert!(ROBOT.accepts(&host));
     let off = 1.5 * ROBOT.tolerance;

@@ -47,7 +47,7 @@ from neurofuzzy.plants import Plant, rk4_step
 from neurofuzzy.design_assistant import DesignReport, PlantSpec, design_for
 from neurofuzzy.design_file import load_controller, load_design, save_controller, save_design
 from neurofuzzy.reference import Reference, Sinusoid, Sinusoids
-from neurofuzzy.simulate import SimulationResult, simulate
+from neurofuzzy.simulate import CaseResult, Faults, SimulationResult, run_case, simulate
 from neurofuzzy.errors import (
     ConvergenceError,
     DesignError,
@@ -93,6 +93,9 @@ __all__ = [
     "Sinusoids",
     "simulate",
     "SimulationResult",
+    "Faults",
+    "run_case",
+    "CaseResult",
     "PlantSpec",
     "DesignReport",
     "design_for",

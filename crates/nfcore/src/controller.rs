@@ -81,7 +81,7 @@ where
     pub r: &'a OVector<T, N>,
 }
 
-/// Running totals since construction or the last [`Controller::reset_counters`].
+/// Running totals since construction or the last [`Controller::reset_counters`]; each saturates at `u64::MAX`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counters {
     /// Steps taken.
@@ -292,7 +292,8 @@ where
     /// A rule with ω_ii^j = 0 has no location; it is written as 0.
     ///
     /// # Errors
-    /// [`Error::Dimension`] if `i ≥ n` or `out` is not `m` long.
+    /// [`Error::Dimension`] if `i ≥ n` or `out` is not `m` long; [`Error::Overflow`] when a location lies beyond
+    /// the scalar's range (a credit ω_ii^j near 0), with `out` then written up to that rule.
     pub fn implication_locations(&self, i: usize, out: &mut [T]) -> Result<()> {
         let n = self.design.subsystems();
         if i >= n {
@@ -320,6 +321,9 @@ where
             } else {
                 lmom_location(tc / w, ta / w, self.design.shape, a)
             };
+            if !c.is_finite() {
+                return Err(Error::Overflow("implication location (23), theta_c / omega_ii"));
+            }
         }
         Ok(())
     }
@@ -347,7 +351,7 @@ where
 
     /// [`Self::step`] with the extensions of [`StepOptions`]: input limits (the returned `u` is limited, the
     /// regressor uses the limited input, and saturated channels adapt by the [`crate::Saturation`] policy) and a
-    /// missing measurement (a NaN in `x` holds the control, as [`Self::missing_step`]).
+    /// missing measurement (a NaN in `x` holds the control, as [`Self::missing_step`], within this step's limits).
     ///
     /// # Errors
     /// As [`Self::step`]; [`Error::Dimension`] or [`Error::OutOfRange`] for input limits that are not one
@@ -366,6 +370,10 @@ where
             && x.iter().any(|v| v.partial_cmp(v).is_none())
         {
             self.check_sizes(x, reference)?;
+            if let Some(limits) = options.input_limits {
+                // The held control obeys this step's limits too.
+                limit(&mut self.u, limits, &mut self.saturated);
+            }
             return Ok(self.missing_step(hold));
         }
         self.check_inputs(x, reference)?;
@@ -447,13 +455,16 @@ where
         self.commit();
         self.sigma.copy_from(&self.next_sigma);
         self.lyapunov = lyapunov;
+        // Saturating: a total restored near u64::MAX stays there rather than overflow (a panic in debug builds).
         let c = &mut self.counters;
-        c.steps += 1;
-        c.adaptations += u64::from(adapted);
-        c.deadzone += u64::from(in_deadzone);
-        c.supervisor_interventions += u64::from(supervisor.intervened());
-        c.projections += projected as u64;
-        c.saturated += u64::from(saturated > 0);
+        c.steps = c.steps.saturating_add(1);
+        c.adaptations = c.adaptations.saturating_add(u64::from(adapted));
+        c.deadzone = c.deadzone.saturating_add(u64::from(in_deadzone));
+        c.supervisor_interventions = c
+            .supervisor_interventions
+            .saturating_add(u64::from(supervisor.intervened()));
+        c.projections = c.projections.saturating_add(projected as u64);
+        c.saturated = c.saturated.saturating_add(u64::from(saturated > 0));
         Ok(StepReport {
             u: &self.u,
             sigma: &self.sigma,
@@ -478,8 +489,8 @@ where
         if hold == Hold::Zero {
             self.u.fill(T::zero());
         }
-        self.counters.steps += 1;
-        self.counters.missing += 1;
+        self.counters.steps = self.counters.steps.saturating_add(1);
+        self.counters.missing = self.counters.missing.saturating_add(1);
         StepReport {
             u: &self.u,
             sigma: &self.sigma,

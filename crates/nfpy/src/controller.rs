@@ -811,3 +811,42 @@ fn fill_reference(values: &[f64], p: usize, out: &mut Reference<f64, Dyn, Dyn>) 
         *feedforward = last.first().copied().unwrap_or(f64::NAN);
     }
 }
+
+/// What the paper's setups and the native closed loop (`crate::paper`, `crate::simulation`) need of a controller.
+impl Controller {
+    /// The controller of `core`, with its design: for setups built in Rust.
+    pub(crate) fn from_core(py: Python<'_>, core: CoreController) -> PyResult<Self> {
+        let design = Py::new(py, Design(core.design().clone()))?;
+        let work = core.design().rules().saturating_mul(core.design().subsystems());
+        Ok(Self {
+            design,
+            detach: work >= DETACH_MIN_WORK,
+            inner: Mutex::new(Inner::new(core)),
+        })
+    }
+
+    /// `(subsystems, order)` of the design.
+    pub(crate) fn sizes(&self) -> (usize, usize) {
+        let design = &self.design.get().0;
+        (design.subsystems(), design.order())
+    }
+
+    /// A copy of the nfcore controller.
+    pub(crate) fn core_clone(&self, py: Python<'_>) -> CoreController {
+        self.lock(py).core.clone()
+    }
+
+    /// Runs `f` on the nfcore controller without the GIL, the controller locked meanwhile; the last inputs are
+    /// forgotten, as the run replaced them.
+    pub(crate) fn with_core_detached<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut CoreController) -> T + Send,
+    ) -> T {
+        let mut inner = self.lock(py);
+        let core = &mut inner.core;
+        let out = py.detach(move || f(core));
+        inner.has_last = false;
+        out
+    }
+}

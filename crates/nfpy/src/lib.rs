@@ -15,8 +15,10 @@
 //! - `design_file` adds `save` and `load` to `Design` and `Controller` (the design file, read and written in
 //!   Python);
 //! - [`plants`] binds nfplants' `InvertedPendulum` and `TwoLinkRobot`;
-//! - [`error`] bridges [`nfcore::Error`] to Python exceptions; [`convert`] reads arguments by name;
-//!   [`limits`] holds the ceilings on sizes checked before allocating.
+//! - [`paper`] binds nfpaper's setups of section 7;
+//! - [`faults`], [`summary`] and [`simulation`] bind nfpaper's faults, statistics and native closed loop;
+//! - [`error`] bridges [`nfcore::Error`] to Python exceptions; `convert` reads arguments by name;
+//!   `limits` holds the ceilings on sizes checked before allocating.
 // The doc comments of the bound classes and functions are their Python docstrings, in numpydoc: their literal
 // blocks are Python and their brackets are Python lists, not Rust code blocks and intra-doc links.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_rust_codeblocks)]
@@ -28,15 +30,19 @@ mod convert;
 pub mod design;
 mod design_file;
 pub mod error;
+pub mod faults;
 pub mod fsrca;
 pub mod init;
 mod limits;
 pub mod membership;
+pub mod paper;
 pub mod parameters;
 pub mod plants;
 pub mod riccati;
 pub mod rule_base;
 mod rules;
+pub mod simulation;
+pub mod summary;
 
 /// Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead.
 #[pymodule]
@@ -60,6 +66,10 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(init::fit_credits, m)?)?;
     m.add_class::<plants::InvertedPendulum>()?;
     m.add_class::<plants::TwoLinkRobot>()?;
+    faults::register(m)?;
+    summary::register(m)?;
+    simulation::register(m)?;
+    paper::register(m)?;
     Ok(())
 }
 
