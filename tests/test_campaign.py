@@ -104,3 +104,12 @@ def test_the_command_writes_the_table_summary_and_figures(tmp_path: Path) -> Non
     assert len(rows) == 5 and rows[0].startswith("plant,controller,seed,noise")
     assert json.loads((tmp_path / "summary.json").read_text())["runs"] == 4
     assert all((tmp_path / f"campaign_{name}.png").is_file() for name in ("errors", "survival", "controllers"))
+
+
+def test_the_saturation_aware_controller_stops_winding_up() -> None:
+    # The robot with its torques at 60 % of the unlimited peak: told the limits, the update of a saturated channel
+    # pauses, so fewer parameter components are driven against the box.
+    unaware = run_case(Case("robot", saturation=0.6))
+    aware = run_case(Case("robot", saturation=0.6, saturation_aware=True))
+    assert unaware["time_saturated"] > 5.0 and unaware["projections"] > 1000
+    assert aware["projections"] < unaware["projections"] / 10

@@ -319,6 +319,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                       help="seconds of missing measurements in one interval (default 0)")
     camp.add_argument("--controller", nargs="+", default=["adaptive", "frozen", "exact"],
                       choices=("adaptive", "frozen", "exact"), help="the controllers compared (default all three)")
+    camp.add_argument("--saturation-aware", nargs="+", choices=("no", "yes"), default=["no"],
+                      help="whether the controller is told the actuator's limits (default no; 'no yes' compares)")
+    camp.add_argument("--hold-missing", nargs="+", choices=("no", "yes"), default=["no"],
+                      help="whether the controller holds its control through a dropout (default no)")
     camp.add_argument("--duration", type=float, default=20.0, help="simulated time per run, s (default 20)")
     camp.add_argument("--seed", type=int, default=0, help="seed of the draw of the cases (default 0)")
     camp.add_argument("--workers", type=int, help="worker threads, or local Dask workers with --processes")

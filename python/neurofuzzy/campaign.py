@@ -86,7 +86,11 @@ class Case:
     saturation : float or None
         The actuator limit as a fraction of the unsaturated peak ``|u_i|``; ``None`` for none.
     saturation_aware : bool
-        Whether the controller is told the applied input (adaptation pauses on a saturated channel).
+        Whether the controller is told the actuator's limits (it limits its own control, uses the limited input in
+        the regressor and pauses the update of a saturated channel).
+    hold_missing : bool
+        Whether the controller is told of a missing measurement (it holds its control and does not adapt)
+        rather than stepping on the last one.
     payload : float
         The factor on the load mass.
     payload_time : float
@@ -105,6 +109,7 @@ class Case:
     noise: float = 0.0
     saturation: Optional[float] = None
     saturation_aware: bool = False
+    hold_missing: bool = False
     payload: float = 1.0
     payload_time: float = 0.0
     dropout: float = 0.0
@@ -338,6 +343,8 @@ def _faults(case: Case, u_max: Optional[Sequence[float]]) -> Any:
         u_max=None if u_max is None else list(u_max),
         dropouts=dropouts or None,
         payload=payload,
+        saturation_aware=case.saturation_aware,
+        hold_missing=case.hold_missing,
     )
 
 
@@ -650,6 +657,8 @@ def run_command(args: Any, parser: Any) -> int:
             payload_time=args.payload_time,
             dropout=args.dropout,
             controller=args.controller,
+            saturation_aware=[level == "yes" for level in args.saturation_aware],
+            hold_missing=[level == "yes" for level in args.hold_missing],
             duration=args.duration,
         )
     except ValueError as error:
