@@ -343,7 +343,7 @@ def _faults(case: Case, u_max: Optional[Sequence[float]]) -> Any:
         u_max=None if u_max is None else list(u_max),
         dropouts=dropouts or None,
         payload=payload,
-        saturation_aware=case.saturation_aware,
+        saturation_aware=case.saturation_aware and u_max is not None,
         hold_missing=case.hold_missing,
     )
 
