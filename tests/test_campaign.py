@@ -113,3 +113,10 @@ def test_the_saturation_aware_controller_stops_winding_up() -> None:
     aware = run_case(Case("robot", saturation=0.6, saturation_aware=True))
     assert unaware["time_saturated"] > 5.0 and unaware["projections"] > 1000
     assert aware["projections"] < unaware["projections"] / 10
+
+
+def test_a_written_table_reads_back_row_for_row(serial: CampaignTable, tmp_path: Path) -> None:
+    from neurofuzzy.campaign import read
+
+    serial.to_csv(tmp_path / "campaign.csv")
+    assert read(tmp_path / "campaign.csv").equal_rows(serial)

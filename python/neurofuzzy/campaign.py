@@ -608,6 +608,36 @@ def _bar(total: int) -> Any:
     return tqdm(total=total, unit="run", desc="campaign")
 
 
+def _parse(name: str, text: str) -> Any:
+    """A CSV field of a campaign table back to its value."""
+    if text == "":
+        return None
+    if name in ("plant", "controller"):
+        return text
+    if text in ("True", "False"):
+        return text == "True"
+    number = float(text)
+    return int(number) if name in ("seed", "fault_seed", "supervisor_interventions", "projections") else number
+
+
+def read(path: Union[str, Path]) -> CampaignTable:
+    """A table written by :meth:`CampaignTable.to_csv` (``campaign.csv``), e.g. to draw its figures again.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+
+    Returns
+    -------
+    CampaignTable
+        The rows as written (the campaign's wall time is not in the file: 0).
+    """
+    with open(path, newline="") as stream:
+        rows = [{name: _parse(name, value) for name, value in row.items()} for row in csv.DictReader(stream)]
+    return CampaignTable(rows)
+
+
 def write(table: CampaignTable, out: Union[str, Path], extra: Optional[Mapping[str, Any]] = None) -> None:
     """Write ``campaign.csv`` (and ``campaign.parquet`` with pyarrow) and ``summary.json`` into ``out``.
 

@@ -36,6 +36,13 @@ def _pyplot() -> Any:
     return plt
 
 
+def _legend_above(figure: Figure, ax: Axes, columns: int) -> None:
+    """One legend for the figure, in a band above the panels, so that it covers no data."""
+    handles, labels = ax.get_legend_handles_labels()
+    figure.legend(handles, labels, loc="upper center", ncol=max(columns, 1), frameon=False, fontsize="small")
+    figure.tight_layout(rect=(0.0, 0.0, 1.0, 0.9))
+
+
 def _level(value: Any) -> float:
     """A level as a number for plotting: no saturation limit plots as 1 (the unsaturated peak)."""
     return 1.0 if value is None else float(value)
@@ -91,8 +98,7 @@ def error_distribution(
         ax.set_xlabel(FACTORS.get(factor, factor))
         ax.set_yscale("log")
         ax.set_ylabel(statistic)
-        ax.legend(fontsize="small", loc="upper left")
-    figure.tight_layout()
+    _legend_above(figure, axes[0][0], len(controllers))
     return figure, list(axes[0])
 
 
@@ -126,9 +132,8 @@ def survival(table: CampaignTable, factors: Sequence[str] = tuple(FACTORS)) -> t
             ax.plot(levels, fractions, "o-", color=f"C{c}", label=name)
         ax.set_xlabel(FACTORS.get(factor, factor))
         ax.set_ylim(-0.05, 1.05)
-        ax.legend(fontsize="small", loc="lower left")
     axes[0][0].set_ylabel("fraction of runs bounded")
-    figure.tight_layout()
+    _legend_above(figure, axes[0][0], len(controllers))
     return figure, list(axes[0])
 
 
@@ -158,6 +163,5 @@ def controllers_compared(table: CampaignTable, statistic: str = "rms_error_last_
     ax.set_xlabel(statistic)
     ax.set_ylabel("fraction of runs at or below")
     ax.set_ylim(0, 1.02)
-    ax.legend(fontsize="small", loc="upper left")
-    figure.tight_layout()
+    _legend_above(figure, ax, 3)
     return figure, ax
