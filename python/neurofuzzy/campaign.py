@@ -86,7 +86,11 @@ class Case:
     saturation : float or None
         The actuator limit as a fraction of the unsaturated peak ``|u_i|``; ``None`` for none.
     saturation_aware : bool
-        Whether the controller is told the applied input (adaptation pauses on a saturated channel).
+        Whether the controller is told the actuator's limits (it limits its own control, uses the limited input in
+        the regressor and pauses the update of a saturated channel).
+    hold_missing : bool
+        Whether the controller is told of a missing measurement (it holds its control and does not adapt)
+        rather than stepping on the last one.
     payload : float
         The factor on the load mass.
     payload_time : float
@@ -105,6 +109,7 @@ class Case:
     noise: float = 0.0
     saturation: Optional[float] = None
     saturation_aware: bool = False
+    hold_missing: bool = False
     payload: float = 1.0
     payload_time: float = 0.0
     dropout: float = 0.0
@@ -338,6 +343,8 @@ def _faults(case: Case, u_max: Optional[Sequence[float]]) -> Any:
         u_max=None if u_max is None else list(u_max),
         dropouts=dropouts or None,
         payload=payload,
+        saturation_aware=case.saturation_aware and u_max is not None,
+        hold_missing=case.hold_missing,
     )
 
 
@@ -601,6 +608,36 @@ def _bar(total: int) -> Any:
     return tqdm(total=total, unit="run", desc="campaign")
 
 
+def _parse(name: str, text: str) -> Any:
+    """A CSV field of a campaign table back to its value."""
+    if text == "":
+        return None
+    if name in ("plant", "controller"):
+        return text
+    if text in ("True", "False"):
+        return text == "True"
+    number = float(text)
+    return int(number) if name in ("seed", "fault_seed", "supervisor_interventions", "projections") else number
+
+
+def read(path: Union[str, Path]) -> CampaignTable:
+    """A table written by :meth:`CampaignTable.to_csv` (``campaign.csv``), e.g. to draw its figures again.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+
+    Returns
+    -------
+    CampaignTable
+        The rows as written (the campaign's wall time is not in the file: 0).
+    """
+    with open(path, newline="") as stream:
+        rows = [{name: _parse(name, value) for name, value in row.items()} for row in csv.DictReader(stream)]
+    return CampaignTable(rows)
+
+
 def write(table: CampaignTable, out: Union[str, Path], extra: Optional[Mapping[str, Any]] = None) -> None:
     """Write ``campaign.csv`` (and ``campaign.parquet`` with pyarrow) and ``summary.json`` into ``out``.
 
@@ -650,6 +687,8 @@ def run_command(args: Any, parser: Any) -> int:
             payload_time=args.payload_time,
             dropout=args.dropout,
             controller=args.controller,
+            saturation_aware=[level == "yes" for level in args.saturation_aware],
+            hold_missing=[level == "yes" for level in args.hold_missing],
             duration=args.duration,
         )
     except ValueError as error:
