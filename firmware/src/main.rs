@@ -140,12 +140,15 @@ mod target {
             &nffirmware::PENDULUM,
             calibration,
         );
-        let robot = report(
-            "robot",
-            nffirmware::robot::<f32>(SysTick),
-            &nffirmware::ROBOT,
-            calibration,
-        );
+        // The robot runs on the Cortex-M4F only: without an FPU (Cortex-M3) its 20 s take the emulator too long for
+        // the test command, and the M3's software floating point is measured by the pendulum.
+        let robot = !cfg!(target_abi = "eabihf")
+            || report(
+                "robot",
+                nffirmware::robot::<f32>(SysTick),
+                &nffirmware::ROBOT,
+                calibration,
+            );
         debug::exit(if pendulum && robot {
             debug::EXIT_SUCCESS
         } else {
