@@ -140,9 +140,9 @@ mod target {
             &nffirmware::PENDULUM,
             calibration,
         );
-        // The robot runs on the Cortex-M4F only: without an FPU (Cortex-M3) its 20 s take the emulator too long for
-        // the test command, and the M3's software floating point is measured by the pendulum.
-        let robot = !cfg!(target_abi = "eabihf")
+        // The robot runs with the `robot-on-board` feature, on the Cortex-M4F only: its 20 s take the emulator
+        // too long for the test command (without an FPU, on the Cortex-M3, far too long).
+        let robot = !(cfg!(feature = "robot-on-board") && cfg!(target_abi = "eabihf"))
             || report(
                 "robot",
                 nffirmware::robot::<f32>(SysTick),
