@@ -233,7 +233,7 @@ pub fn robot_loop<T: Real>(controller: &mut RobotController<T>, clock: impl Cloc
 /// The design's errors (none for the committed file) and [`pendulum_loop`]'s.
 #[inline(never)] // The controller lives in this frame only while the run lasts.
 pub fn pendulum<T: Real>(clock: impl Clock) -> Result<(Summary<T, 1>, Cost)> {
-    // Stepped where it was built (no copy out of the `Result`): the robot's is 13.6 KB of a 64 KiB RAM.
+    // Stepped where it was built (no copy out of the `Result`): the robot's is 15.7 KB of a 64 KiB RAM.
     let mut built = designs::PENDULUM.controller::<T>();
     pendulum_loop(built.as_mut().map_err(|error| *error)?, clock)
 }
@@ -244,7 +244,7 @@ pub fn pendulum<T: Real>(clock: impl Clock) -> Result<(Summary<T, 1>, Cost)> {
 /// The design's errors (none for the committed file) and [`robot_loop`]'s.
 #[inline(never)]
 pub fn robot<T: Real>(clock: impl Clock) -> Result<(Summary<T, 2>, Cost)> {
-    // Stepped where it was built (no copy out of the `Result`): the robot's is 13.6 KB of a 64 KiB RAM.
+    // Stepped where it was built (no copy out of the `Result`): the robot's is 15.7 KB of a 64 KiB RAM.
     let mut built = designs::ROBOT.controller::<T>();
     robot_loop(built.as_mut().map_err(|error| *error)?, clock)
 }

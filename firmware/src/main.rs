@@ -140,15 +140,12 @@ mod target {
             &nffirmware::PENDULUM,
             calibration,
         );
-        // The robot runs with the `robot-on-board` feature, on the Cortex-M4F only: its 20 s take the emulator
-        // too long for the test command (without an FPU, on the Cortex-M3, far too long).
-        let robot = !(cfg!(feature = "robot-on-board") && cfg!(target_abi = "eabihf"))
-            || report(
-                "robot",
-                nffirmware::robot::<f32>(SysTick),
-                &nffirmware::ROBOT,
-                calibration,
-            );
+        let robot = report(
+            "robot",
+            nffirmware::robot::<f32>(SysTick),
+            &nffirmware::ROBOT,
+            calibration,
+        );
         debug::exit(if pendulum && robot {
             debug::EXIT_SUCCESS
         } else {

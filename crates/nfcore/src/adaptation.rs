@@ -195,6 +195,15 @@ where
     N: DimMul<N>,
     DefaultAllocator: Allocator<N> + Allocator<N, N>,
 {
+    /// No column known to be inside: every step projects component-wise.
+    pub(crate) fn none(n: N) -> Self {
+        Self {
+            centres: OVector::from_element_generic(n, U1, false),
+            spreads: OVector::from_element_generic(n, U1, false),
+            credits: OMatrix::from_element_generic(n, n, false),
+        }
+    }
+
     /// The columns of `theta` inside `bounds`.
     pub(crate) fn of<T, M>(theta: &Parameters<T, N, M>, bounds: &Bounds<T>) -> Self
     where

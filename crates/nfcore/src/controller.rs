@@ -168,13 +168,27 @@ where
     /// # Errors
     /// As [`Self::set_parameters`].
     pub fn new(design: Design<T, N, P, K, L, M>, parameters: Parameters<T, N, M>) -> Result<Self> {
+        Self::with_parameters(design, |theta| {
+            *theta = parameters;
+            Ok(())
+        })
+    }
+
+    /// A controller whose parameters `fill` writes in place, from zero, and are then checked as
+    /// [`Self::set_parameters`] checks them: no copy of the parameters or of the controller is made on the way,
+    /// which on a microcontroller is stack (the robot's parameters are 8 KB in `f32`).
+    #[inline(always)] // Built in the caller's frame: a frame of its own held a second controller (14 KB for the robot).
+    pub(crate) fn with_parameters(
+        design: Design<T, N, P, K, L, M>,
+        fill: impl FnOnce(&mut Parameters<T, N, M>) -> Result<()>,
+    ) -> Result<Self> {
         let n = N::from_usize(design.subsystems());
         let p = P::from_usize(design.order());
         let m = M::from_usize(design.rules());
-        let zeros = Parameters::zeros(n, m);
         let mut controller = Self {
-            inside: Inside::of(&zeros, &design.bounds),
-            parameters: zeros,
+            // Both set once the parameters are written.
+            inside: Inside::none(n),
+            parameters: Parameters::zeros(n, m),
             frozen: false,
             counters: Counters::default(),
             spreads_active: design.adapt_spreads,
@@ -200,7 +214,10 @@ where
             g_supervised: OMatrix::zeros_generic(n, n),
             design,
         };
-        controller.set_parameters(parameters)?;
+        fill(&mut controller.parameters)?;
+        check_parameters(&controller.design, &controller.parameters)?;
+        controller.spreads_active = spreads_active(&controller.design, &controller.parameters);
+        controller.inside = Inside::of(&controller.parameters, &controller.design.bounds);
         Ok(controller)
     }
 
@@ -221,24 +238,9 @@ where
     /// [`Error::OutOfRange`] for a component outside M widened by ε*, [`Error::Inconsistent`] for credits that
     /// are not symmetric in the symmetric variant. On error nothing changes.
     pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
-        let d = &self.design;
-        same_size("parameters (subsystems)", d.subsystems(), parameters.subsystems())?;
-        same_size("parameters (rules)", d.rules(), parameters.rules())?;
-        all_finite("theta_c", parameters.theta_c.iter())?;
-        all_finite("theta_a", parameters.theta_a.iter())?;
-        all_finite("omega", parameters.omega.iter())?;
-        // Every step of either projection ends in the widened box, so every state a controller reaches restores.
-        let b = d.bounds;
-        within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
-        within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
-        within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
-        if d.symmetric && !parameters.credits_symmetric() {
-            return Err(Error::Inconsistent(
-                "the symmetric variant (39) needs omega_ij = omega_ji exactly",
-            ));
-        }
-        self.spreads_active = d.adapt_spreads || parameters.theta_a.iter().any(|&v| v != T::zero());
-        self.inside = Inside::of(&parameters, &d.bounds);
+        check_parameters(&self.design, &parameters)?;
+        self.spreads_active = spreads_active(&self.design, &parameters);
+        self.inside = Inside::of(&parameters, &self.design.bounds);
         self.parameters = parameters;
         Ok(())
     }
@@ -782,6 +784,49 @@ where
     pub cascade_u: Option<OVector<T, N>>,
     /// u = Ĝ⁻¹ (f̂ + r) (32).
     pub u: OVector<T, N>,
+}
+
+/// `Ok(())` if `parameters` fit `design`: its sizes, finite, inside M widened by ε* (every step of either
+/// projection ends there, so every state a controller reaches restores), symmetric credits for (39).
+fn check_parameters<T, N, P, K, L, M>(design: &Design<T, N, P, K, L, M>, parameters: &Parameters<T, N, M>) -> Result<()>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    same_size("parameters (subsystems)", design.subsystems(), parameters.subsystems())?;
+    same_size("parameters (rules)", design.rules(), parameters.rules())?;
+    all_finite("theta_c", parameters.theta_c.iter())?;
+    all_finite("theta_a", parameters.theta_a.iter())?;
+    all_finite("omega", parameters.omega.iter())?;
+    let b = design.bounds;
+    within("theta_c", parameters.theta_c.iter(), b.centres + b.boundary_layer)?;
+    within("theta_a", parameters.theta_a.iter(), b.spreads + b.boundary_layer)?;
+    within("omega", parameters.omega.iter(), b.credits + b.boundary_layer)?;
+    if design.symmetric && !parameters.credits_symmetric() {
+        return Err(Error::Inconsistent(
+            "the symmetric variant (39) needs omega_ij = omega_ji exactly",
+        ));
+    }
+    Ok(())
+}
+
+/// Whether the spread regressors are computed: the spreads adapt, or some spread is not zero.
+fn spreads_active<T, N, P, K, L, M>(design: &Design<T, N, P, K, L, M>, parameters: &Parameters<T, N, M>) -> bool
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    design.adapt_spreads || parameters.theta_a.iter().any(|&v| v != T::zero())
 }
 
 /// `Ok(())` if every value lies in `[−limit, limit]`.

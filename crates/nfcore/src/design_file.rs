@@ -282,8 +282,27 @@ where
 {
     let n: N = dim("parameters (subsystems)", subsystems)?;
     let m: M = dim("parameters (rules)", rules)?;
-    // Filled in place, without temporaries: a firmware's stack is small.
     let mut parameters = Parameters::zeros(n, m);
+    fill_parameters(&mut parameters, theta_c, theta_a, omega);
+    all_finite("theta_c", parameters.theta_c.iter())?;
+    all_finite("theta_a", parameters.theta_a.iter())?;
+    all_finite("omega", parameters.omega.iter())?;
+    Ok(parameters)
+}
+
+/// Writes the parameters of a file into `parameters` of its sizes, in place (a firmware's stack is small).
+fn fill_parameters<T, N, M>(
+    parameters: &mut Parameters<T, N, M>,
+    theta_c: impl Fn(usize, usize) -> f64,
+    theta_a: impl Fn(usize, usize) -> f64,
+    omega: impl Fn(usize, usize, usize) -> f64,
+) where
+    T: Real,
+    N: DimMul<N>,
+    M: Dim,
+    DefaultAllocator: nalgebra::allocator::Allocator<M, N> + nalgebra::allocator::Allocator<M, nalgebra::DimProd<N, N>>,
+{
+    let (subsystems, rules) = (parameters.subsystems(), parameters.rules());
     for i in 0..subsystems {
         for j in 0..rules {
             if let Some(c) = parameters.theta_c.get_mut((j, i)) {
@@ -299,10 +318,6 @@ where
             }
         }
     }
-    all_finite("theta_c", parameters.theta_c.iter())?;
-    all_finite("theta_a", parameters.theta_a.iter())?;
-    all_finite("omega", parameters.omega.iter())?;
-    Ok(parameters)
 }
 
 /// One rule base as fixed arrays: `K` inputs, `L` labels in all (the first input's first).
@@ -464,8 +479,16 @@ where
     /// As [`Self::design`] and [`Controller::new`].
     #[allow(clippy::type_complexity)]
     pub fn controller<T: Real>(&self) -> Result<Controller<T, Const<N>, Const<P>, Const<K>, Const<L>, Const<M>>> {
-        // Set up in place: each copy of a controller costs a firmware its size in stack.
-        let mut built = Controller::new(self.design()?, self.parameters()?);
+        // Filled in place: each copy of the parameters or of a controller costs a firmware its size in stack.
+        let mut built = Controller::with_parameters(self.design()?, |theta| {
+            fill_parameters(
+                theta,
+                |i, j| self.theta_c[i][j],
+                |i, j| self.theta_a[i][j],
+                |i, k, j| self.omega[i][k][j],
+            );
+            Ok(())
+        });
         if let Ok(controller) = built.as_mut() {
             controller.freeze(self.frozen);
             controller.set_counters(self.counters);
