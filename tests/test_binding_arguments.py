@@ -27,6 +27,7 @@ DESIGN = nf.Design(BASE, [[10.0, 100.0]], **DESIGN_KWARGS)
 CONTROLLER = nf.Controller(DESIGN)
 SYSTEM = nf.FuzzySystem(BASE, np.zeros(4), np.ones(4), np.ones(4), SHAPE)
 A = nf.companion([10.0, 100.0])
+STEP_OPTIONS: dict[str, Any] = {"input_limits": [1.0], "saturation": "pause_all", "on_missing": "last"}
 
 # (name, callable, valid positional arguments, valid keyword arguments)
 CALLS: list[tuple[str, Callable[..., Any], tuple[Any, ...], dict[str, Any]]] = [
@@ -54,8 +55,8 @@ CALLS: list[tuple[str, Callable[..., Any], tuple[Any, ...], dict[str, Any]]] = [
     ("Parameters", nf.Parameters, (np.zeros((1, 4)), np.zeros((1, 4)), np.zeros((1, 1, 4))), {}),
     ("Parameters.initial", nf.Parameters.initial, (DESIGN,), {}),
     ("Controller", nf.Controller, (DESIGN, nf.Parameters.initial(DESIGN)), {}),
-    ("Controller.step", CONTROLLER.step, ([0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3), {}),
-    ("Controller.step_into", CONTROLLER.step_into, (np.zeros(1), [0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3), {}),
+    ("Controller.step", CONTROLLER.step, ([0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3), STEP_OPTIONS),
+    ("Controller.step_into", CONTROLLER.step_into, (np.zeros(1), [0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3), STEP_OPTIONS),
     ("Controller.evaluate", CONTROLLER.evaluate, ([0.1, 0.0], [[0.0, 0.0, 0.0]]), {}),
     ("Controller.set_parameters", CONTROLLER.set_parameters, (nf.Parameters.initial(DESIGN),), {}),
     ("Controller.freeze", CONTROLLER.freeze, (False,), {}),

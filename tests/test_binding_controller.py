@@ -657,3 +657,109 @@ def test_step_into_writes_what_step_returns(rng: np.random.Generator) -> None:
         b.step_into(out, x * np.nan, ref, 1e-2)
     assert np.array_equal(out, [7.0, 7.0])  # untouched on error
     assert_unchanged(b, before)
+
+
+BAD_OPTIONS: list[tuple[str, type[Exception], str, dict[str, Any]]] = [
+    ("limits-short", nf.DimensionError, "`input_limits` has shape \\(1,\\), needs shape \\(2,\\)", {"input_limits": [1.0]}),
+    ("limits-2d", nf.DimensionError, "`input_limits` has shape \\(2, 1\\), needs shape \\(2,\\)",
+     {"input_limits": np.ones((2, 1))}),
+    ("limits-scalar", nf.DimensionError, "`input_limits` has shape \\(\\), needs shape \\(2,\\)", {"input_limits": 1.0}),
+    ("limits-zero", nf.DesignError,
+     "`input_limits` = 0.0 for subsystem 1 is not allowed: each limit must be > 0, inf for none",
+     {"input_limits": [1.0, 0.0]}),
+    ("limits-negative", nf.DesignError, "`input_limits` = -2.0 for subsystem 0 is not allowed",
+     {"input_limits": np.array([-2.0, 1.0])}),
+    ("limits-minus-inf", nf.DesignError, "`input_limits` = -inf for subsystem 0", {"input_limits": [-np.inf, 1.0]}),
+    ("limits-nan", nf.NonFiniteError, "`input_limits` has NaN for subsystem 1 \\(each limit must be > 0, inf for none\\)",
+     {"input_limits": [1.0, np.nan]}),
+    ("limits-string", TypeError, "`input_limits` must be a float or an array of floats, got str", {"input_limits": "1"}),
+    ("limits-bool", TypeError, "`input_limits` must be a float or an array of floats", {"input_limits": [True, True]}),
+    ("saturation-unknown", nf.DesignError,
+     '`saturation` = "pause" must be one of \\["regressor", "pause_channel", "pause_all"\\]',
+     {"input_limits": [1.0, 1.0], "saturation": "pause"}),
+    ("saturation-case", nf.DesignError, '`saturation` = "PauseChannel" must be one of', {"saturation": "PauseChannel"}),
+    ("saturation-int", TypeError, '`saturation` must be one of \\["regressor", "pause_channel", "pause_all"\\], got int',
+     {"saturation": 1}),
+    ("on-missing-unknown", nf.DesignError, '`on_missing` = "hold" must be one of \\["last", "zero"\\]',
+     {"on_missing": "hold"}),
+    ("on-missing-bool", TypeError, '`on_missing` must be one of \\["last", "zero"\\], got bool', {"on_missing": True}),
+]
+
+
+@pytest.mark.parametrize(("label", "error", "match", "options"), BAD_OPTIONS, ids=[b[0] for b in BAD_OPTIONS])
+def test_bad_step_options_raise_and_change_nothing(
+    rng: np.random.Generator, label: str, error: type[Exception], match: str, options: dict[str, Any]
+) -> None:
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    x, ref = sample(rng, 2, 2)
+    first = c.step(x, ref, 1e-3)
+    before = snapshot(c)
+    with pytest.raises(error, match=match):
+        c.step(x, ref, 1e-3, **options)
+    assert_unchanged(c, before)
+    out = np.full(2, 7.0)
+    with pytest.raises(error, match=match):
+        c.step_into(out, x, ref, 1e-3, **options)
+    assert_unchanged(c, before)
+    assert np.array_equal(out, [7.0, 7.0])
+    # Even a missing measurement, which would hold the control, is not taken with a bad option.
+    with pytest.raises(error, match=match):
+        c.step(np.full(4, np.nan), ref, 1e-3, **{"on_missing": "last", **options})
+    assert_unchanged(c, before)
+    # Nor did the control change: a missing step now holds that of the last good step.
+    assert np.array_equal(c.step(np.full(4, np.nan), ref, 1e-3, on_missing="last").u, first.u)
+
+
+def test_input_limits_limit_u_and_the_policy_says_what_adapts(rng: np.random.Generator) -> None:
+    base = make_case(rng, 2, 2, symmetric=True).controller
+    x, ref = sample(rng, 2, 2)
+    free = copy.deepcopy(base).step(x, ref, 1e-3)
+    assert free.saturated == 0 and free.measured
+    # One input limited to half its free value, the other free (inf): the returned u is limited, the count is 1.
+    limits = np.array([abs(free.u[0]) / 2, np.inf])
+    runs = {}
+    for policy in ("regressor", "pause_channel", "pause_all"):
+        c = copy.deepcopy(base)
+        runs[policy] = (c.step(x, ref, 1e-3, input_limits=limits, saturation=policy), c.parameters)
+        assert runs[policy][0].saturated == 1 and c.counters()["steps"] == 1
+        assert np.array_equal(runs[policy][0].u, [np.copysign(limits[0], free.u[0]), free.u[1]])
+    # None is the core's default, "pause_channel"; "pause_all" changes nothing while an input is at its limit.
+    c = copy.deepcopy(base)
+    default = c.step(x, ref, 1e-3, input_limits=list(limits))
+    assert np.array_equal(default.u, runs["pause_channel"][0].u) and c.parameters == runs["pause_channel"][1]
+    assert runs["pause_all"][1] == base.parameters and not runs["pause_all"][0].adapted
+    assert runs["regressor"][1] != runs["pause_channel"][1] != base.parameters
+    # step_into gives what step gives, with the same options.
+    twin, out = copy.deepcopy(base), np.empty(2)
+    twin.step_into(out, x, ref, 1e-3, input_limits=limits, saturation="regressor")
+    assert np.array_equal(out, runs["regressor"][0].u) and twin.parameters == runs["regressor"][1]
+
+
+def test_a_missing_measurement_holds_the_control_and_keeps_the_state(rng: np.random.Generator) -> None:
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    x, ref = sample(rng, 2, 2)
+    u = c.step(x, ref, 1e-3).u
+    strengths = c.strengths(0)
+    before = snapshot(c)
+    missing = x.copy()
+    missing[1] = np.nan
+    with pytest.raises(nf.NonFiniteError, match="`x`"):
+        c.step(missing, ref, 1e-3)  # without on_missing a NaN is an error, as before
+    held = c.step(missing, ref, 1e-3, on_missing="last")
+    assert not held.measured and not held.adapted and held.saturated == 0
+    assert np.array_equal(held.u, u) and np.array_equal(c.strengths(0), strengths)
+    assert c.parameters == nf.Parameters(**before[0]) and c.counters()["steps"] == before[1]["steps"] + 1
+    # The held control obeys this step's limits; "zero" holds u = 0.
+    limited = c.step(missing, ref, 1e-3, on_missing="last", input_limits=np.abs(u) / 4)
+    assert np.array_equal(limited.u, u / 4) and not limited.measured
+    out = np.full(2, 7.0)
+    c.step_into(out, missing, ref, 1e-3, on_missing="zero")
+    assert np.array_equal(out, [0.0, 0.0])
+    # A present measurement steps as without the option; the saved state holds the last measured inputs.
+    twin = pickle.loads(pickle.dumps(c))
+    assert np.array_equal(twin.strengths(0), strengths)
+    assert np.array_equal(c.step(x, ref, 1e-3, on_missing="last").u, twin.step(x, ref, 1e-3).u)
+    with pytest.raises(nf.DimensionError, match="`x`"):
+        c.step(missing[:3], ref, 1e-3, on_missing="last")
+    with pytest.raises(nf.NonFiniteError, match="`x`"):
+        c.step(np.full(4, np.inf), ref, 1e-3, on_missing="last")  # infinity is not missing

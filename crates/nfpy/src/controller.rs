@@ -8,14 +8,14 @@
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use nalgebra::{DMatrix, DVector, Dyn};
-use nfcore::{Counters, Reference};
+use nfcore::{Counters, Hold, Reference, Saturation, StepOptions};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::{self, flag, instance, read_into, real, to_array};
+use crate::convert::{self, choice, flag, instance, read_into, real, to_array};
 use crate::design::{Design, Keys};
-use crate::error::{from_core, from_core_named};
+use crate::error::{self, from_core, from_core_named};
 use crate::parameters::Parameters;
 
 pub(crate) type CoreController = nfcore::Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
@@ -48,6 +48,11 @@ const DETACH_MIN_WORK: usize = 32;
 ///     Whether the supervisor changed the estimate of ``G`` at all.
 /// lyapunov : float
 ///     ``V = 1/2 sum_i e_i^T P_i e_i``, the error part of the Lyapunov function.
+/// saturated : int
+///     How many inputs were at their ``input_limits``; 0 without limits and for a held control.
+/// measured : bool
+///     Whether the step had a measurement; ``False`` when it held the control on a missing one (``on_missing``):
+///     then nothing adapted, and ``sigma`` and ``lyapunov`` are those of the last measured step.
 ///
 /// Examples
 /// --------
@@ -70,6 +75,8 @@ pub struct StepResult {
     coupling_scale: f64,
     supervised: bool,
     lyapunov: f64,
+    saturated: usize,
+    measured: bool,
 }
 
 #[pymethods]
@@ -77,7 +84,7 @@ impl StepResult {
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "StepResult(u={}, sigma={}, in_deadzone={}, adapted={}, projected={}, supervisor_raised={}, \
-             coupling_scale={:?}, supervised={}, lyapunov={:?})",
+             coupling_scale={:?}, supervised={}, lyapunov={:?}, saturated={}, measured={})",
             self.u.bind(py).repr()?,
             self.sigma.bind(py).repr()?,
             py_bool(self.in_deadzone),
@@ -86,7 +93,9 @@ impl StepResult {
             self.supervisor_raised,
             self.coupling_scale,
             py_bool(self.supervised),
-            self.lyapunov
+            self.lyapunov,
+            self.saturated,
+            py_bool(self.measured)
         ))
     }
 }
@@ -164,6 +173,8 @@ struct Inner {
     has_last: bool,
     /// The adaptation errors of the last step.
     sigma: Vec<f64>,
+    /// The input limits of the next call, if it has any.
+    limits: DVector<f64>,
 }
 
 /// What a step reports besides `u` and σ (owned, so it leaves the GIL-free part).
@@ -176,6 +187,71 @@ struct Summary {
     coupling_scale: f64,
     supervised: bool,
     lyapunov: f64,
+    saturated: usize,
+    measured: bool,
+}
+
+/// The saturation policies by their Python names.
+const SATURATIONS: [(&str, Saturation); 3] = [
+    ("regressor", Saturation::Regressor),
+    ("pause_channel", Saturation::PauseChannel),
+    ("pause_all", Saturation::PauseAll),
+];
+
+/// The holds of a missing measurement by their Python names.
+const HOLDS: [(&str, Hold); 2] = [("last", Hold::Last), ("zero", Hold::Zero)];
+
+/// The options of a step besides the limits' values (which [`Inner::load_limits`] reads into the buffer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Options {
+    limited: bool,
+    saturation: Saturation,
+    on_missing: Option<Hold>,
+}
+
+impl Options {
+    /// The keyword arguments of a step, read before the controller is locked; `None` takes nfcore's default.
+    fn read(
+        input_limits: Option<&Bound<'_, PyAny>>,
+        saturation: Option<&Bound<'_, PyAny>>,
+        on_missing: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            limited: input_limits.is_some(),
+            saturation: saturation.map_or(Ok(Saturation::default()), |x| named(x, "saturation", &SATURATIONS))?,
+            on_missing: on_missing.map(|x| named(x, "on_missing", &HOLDS)).transpose()?,
+        })
+    }
+}
+
+/// The value `x` names in `table` (a `TypeError` for a non-string, a design error listing the names otherwise).
+fn named<T: Copy>(x: &Bound<'_, PyAny>, name: &str, table: &[(&'static str, T)]) -> PyResult<T> {
+    let names: Vec<&str> = table.iter().map(|&(key, _)| key).collect();
+    let chosen = choice(x, name, &names)?;
+    table
+        .iter()
+        .find(|&&(key, _)| key == chosen)
+        .map(|&(_, value)| value)
+        .ok_or_else(|| error::design(format!("`{name}` must be one of {names:?}")))
+}
+
+/// Checks input limits as nfcore's step does (each `> 0`, `+inf` for none), saying which one is wrong.
+fn check_limits(limits: &[f64]) -> PyResult<()> {
+    const ALLOWED: &str = "each limit must be > 0, inf for none";
+    for (i, &limit) in limits.iter().enumerate() {
+        if limit.is_nan() {
+            return Err(error::not_a_number(
+                "input_limits",
+                &format!("NaN for subsystem {i} ({ALLOWED})"),
+            ));
+        }
+        if limit <= 0.0 {
+            return Err(error::design(format!(
+                "`input_limits` = {limit:?} for subsystem {i} is not allowed: {ALLOWED}"
+            )));
+        }
+    }
+    Ok(())
 }
 
 impl Inner {
@@ -193,7 +269,21 @@ impl Inner {
             last_reference_rows: vec![0.0; n * (p + 1)],
             has_last: false,
             sigma: vec![0.0; n],
+            limits: DVector::zeros(n),
         }
+    }
+
+    /// Copies and checks the input limits of the next call.
+    fn load_limits(&mut self, input_limits: &Bound<'_, PyAny>) -> PyResult<()> {
+        let n = self.limits.len();
+        read_into(
+            input_limits,
+            "input_limits",
+            |s| s == [n],
+            || format!("({n},)"),
+            self.limits.as_mut_slice(),
+        )?;
+        check_limits(self.limits.as_slice())
     }
 
     /// Copies `x` and `reference` into the buffers of the next call, checking their shapes.
@@ -224,9 +314,14 @@ impl Inner {
         self.has_last = true;
     }
 
-    /// One step on the loaded inputs.
-    fn step(&mut self, dt: f64) -> nfcore::Result<Summary> {
-        let report = self.core.step(&self.x, &self.reference, dt)?;
+    /// One step on the loaded inputs (and limits, with `options.limited`).
+    fn step(&mut self, dt: f64, options: Options) -> nfcore::Result<Summary> {
+        let step_options = StepOptions {
+            input_limits: options.limited.then_some(&self.limits),
+            saturation: options.saturation,
+            on_missing: options.on_missing,
+        };
+        let report = self.core.step_with(&self.x, &self.reference, dt, &step_options)?;
         self.sigma.copy_from_slice(report.sigma.as_slice());
         let summary = Summary {
             in_deadzone: report.in_deadzone,
@@ -236,8 +331,13 @@ impl Inner {
             coupling_scale: report.supervisor.coupling_scale,
             supervised: report.supervisor.intervened(),
             lyapunov: report.lyapunov,
+            saturated: report.saturated,
+            measured: report.measured,
         };
-        self.succeeded();
+        // A held step computed nothing: the firing strengths are still those of the last measured inputs.
+        if summary.measured {
+            self.succeeded();
+        }
         Ok(summary)
     }
 
@@ -306,6 +406,19 @@ impl Controller {
     ///     Shape ``(n, p+1)``: row ``i`` is ``(y_id, y_id', ..., y_id^(p))``.
     /// dt : float
     ///     The control period, ``> 0``.
+    /// input_limits : array_like, optional
+    ///     The actuator's limits ``|u_i| <= input_limits[i]``, shape ``(n,)``, each ``> 0`` (``inf`` for none):
+    ///     the step returns ``u`` limited to them, and the regressor of (34) uses the limited input. Default
+    ///     None: no limits (the paper's step).
+    /// saturation : {"regressor", "pause_channel", "pause_all"}, optional
+    ///     How the update treats an input at its limit (used only with ``input_limits``): ``"regressor"``
+    ///     only uses the limited input, ``"pause_channel"`` also pauses the update of the subsystem whose own
+    ///     input is at its limit, ``"pause_all"`` pauses the whole update while any input is. Default None:
+    ///     ``"pause_channel"``, the core's default.
+    /// on_missing : {"last", "zero"}, optional
+    ///     What a measurement with a NaN entry means: missing, and the step holds the control (``"last"``: the
+    ///     last one, within this step's ``input_limits``; ``"zero"``: ``u = 0``) and adapts nothing. Default None:
+    ///     a NaN in ``x`` is an error.
     ///
     /// Returns
     /// -------
@@ -314,36 +427,53 @@ impl Controller {
     /// Raises
     /// ------
     /// DimensionError
-    ///     If ``x`` or ``reference`` has the wrong shape.
+    ///     If ``x``, ``reference`` or ``input_limits`` has the wrong shape.
     /// NonFiniteError
-    ///     If an input is NaN or infinite, or the step's arithmetic overflows (the message names the quantity).
+    ///     If an input is NaN or infinite (NaN in ``x`` is allowed with ``on_missing``, infinity in
+    ///     ``input_limits``), or the step's arithmetic overflows (the message names the quantity).
     /// DesignError
-    ///     If ``dt <= 0``.
+    ///     If ``dt <= 0``, an input limit is ``<= 0``, or ``saturation`` or ``on_missing`` is not one of its
+    ///     names.
     /// SingularError
     ///     If the supervised estimate of ``G`` could not be solved.
     /// TypeError
-    ///     If an argument is not numeric (``dt`` must be a float or int, not a bool).
+    ///     If an argument is not numeric (``dt`` must be a float or int, not a bool), or ``saturation`` or
+    ///     ``on_missing`` is not a string.
     ///
     /// Notes
     /// -----
     /// On error no parameter, counter or buffer changes.
+    ///
+    /// Examples
+    /// --------
+    /// >>> import numpy as np
+    /// >>> from neurofuzzy import Controller, Design, GridRuleBase, Membership
+    /// >>> base = GridRuleBase([0], [[Membership.gaussian(-1.0, 1.0), Membership.gaussian(1.0, 1.0)]])
+    /// >>> c = Controller(Design(base, [[10.0, 100.0]], gain_centres=50.0, gain_spreads=1.0, gain_credits=1.0,
+    /// ...                       bound_centres=15.0, bound_spreads=6.0, bound_credits=2.0, deadzone=0.0))
+    /// >>> limited = c.step([0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3, input_limits=[0.5])
+    /// >>> limited.u.tolist(), limited.saturated
+    /// ([-0.5], 1)
+    /// >>> held = c.step([np.nan, np.nan], [[0.0, 0.0, 0.0]], 1e-3, on_missing="last")
+    /// >>> held.u.tolist(), held.measured, held.adapted
+    /// ([-0.5], False, False)
+    #[pyo3(signature = (x, reference, dt, *, input_limits = None, saturation = None, on_missing = None))]
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &self,
         py: Python<'_>,
         x: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
         dt: &Bound<'_, PyAny>,
+        input_limits: Option<&Bound<'_, PyAny>>,
+        saturation: Option<&Bound<'_, PyAny>>,
+        on_missing: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<StepResult> {
         let dt = real(dt, "dt")?;
+        let options = Options::read(input_limits, saturation, on_missing)?;
         let mut guard = self.lock(py);
         let inner = &mut *guard;
-        inner.load(x, reference)?;
-        let outcome = if self.detach {
-            py.detach(|| inner.step(dt))
-        } else {
-            inner.step(dt)
-        };
-        let summary = from_core(outcome)?;
+        let summary = self.run_step(py, inner, x, reference, dt, input_limits, options)?;
         Ok(StepResult {
             u: PyArray1::from_slice(py, inner.core.control().as_slice()).unbind(),
             sigma: PyArray1::from_slice(py, &inner.sigma).unbind(),
@@ -354,6 +484,8 @@ impl Controller {
             coupling_scale: summary.coupling_scale,
             supervised: summary.supervised,
             lyapunov: summary.lyapunov,
+            saturated: summary.saturated,
+            measured: summary.measured,
         })
     }
 
@@ -370,11 +502,17 @@ impl Controller {
     ///     Shape ``(n, p+1)``.
     /// dt : float
     ///     The control period, ``> 0``.
+    /// input_limits : array_like, optional
+    ///     As :meth:`step`: the actuator's limits, shape ``(n,)``.
+    /// saturation : {"regressor", "pause_channel", "pause_all"}, optional
+    ///     As :meth:`step`.
+    /// on_missing : {"last", "zero"}, optional
+    ///     As :meth:`step`.
     ///
     /// Raises
     /// ------
     /// DimensionError
-    ///     If ``out``, ``x`` or ``reference`` has the wrong shape.
+    ///     If ``out``, ``x``, ``reference`` or ``input_limits`` has the wrong shape.
     /// TypeError
     ///     If ``out`` is not a writeable C-contiguous float64 array, or an argument is not numeric.
     /// NonFiniteError, DesignError, SingularError
@@ -382,7 +520,7 @@ impl Controller {
     ///
     /// Notes
     /// -----
-    /// ``out`` is checked before the step; on error neither ``out`` nor the controller changes.
+    /// ``out`` and the options are checked before the step; on error neither ``out`` nor the controller changes.
     ///
     /// Examples
     /// --------
@@ -395,6 +533,8 @@ impl Controller {
     /// >>> c.step_into(u, [0.1, 0.0], [[0.0, 0.0, 0.0]], 1e-3)
     /// >>> u.tolist()
     /// [-1.0]
+    #[pyo3(signature = (out, x, reference, dt, *, input_limits = None, saturation = None, on_missing = None))]
+    #[allow(clippy::too_many_arguments)]
     fn step_into(
         &self,
         py: Python<'_>,
@@ -402,8 +542,12 @@ impl Controller {
         x: &Bound<'_, PyAny>,
         reference: &Bound<'_, PyAny>,
         dt: &Bound<'_, PyAny>,
+        input_limits: Option<&Bound<'_, PyAny>>,
+        saturation: Option<&Bound<'_, PyAny>>,
+        on_missing: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let dt = real(dt, "dt")?;
+        let options = Options::read(input_limits, saturation, on_missing)?;
         let n = self.subsystems();
         let out = out
             .cast::<PyArray1<f64>>()
@@ -419,13 +563,7 @@ impl Controller {
         }
         let mut guard = self.lock(py);
         let inner = &mut *guard;
-        inner.load(x, reference)?;
-        let outcome = if self.detach {
-            py.detach(|| inner.step(dt))
-        } else {
-            inner.step(dt)
-        };
-        from_core(outcome)?;
+        self.run_step(py, inner, x, reference, dt, input_limits, options)?;
         target.copy_from_slice(inner.core.control().as_slice());
         Ok(())
     }
@@ -793,6 +931,30 @@ impl Controller {
         }
     }
 
+    /// Loads the inputs and the limits into the locked `inner` and steps, without the GIL for a large controller.
+    #[allow(clippy::too_many_arguments)]
+    fn run_step(
+        &self,
+        py: Python<'_>,
+        inner: &mut Inner,
+        x: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        dt: f64,
+        input_limits: Option<&Bound<'_, PyAny>>,
+        options: Options,
+    ) -> PyResult<Summary> {
+        inner.load(x, reference)?;
+        if let Some(limits) = input_limits {
+            inner.load_limits(limits)?;
+        }
+        let outcome = if self.detach {
+            py.detach(|| inner.step(dt, options))
+        } else {
+            inner.step(dt, options)
+        };
+        from_core(outcome)
+    }
+
     /// A subsystem index argument.
     fn subsystem(&self, i: &Bound<'_, PyAny>) -> PyResult<usize> {
         convert::index_in(i, "i", self.subsystems())
@@ -848,5 +1010,36 @@ impl Controller {
         let out = py.detach(move || f(core));
         inner.has_last = false;
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_policy_and_hold_has_one_name_and_none_is_the_core_default() {
+        // A match without a wildcard: a variant added to nfcore fails to compile here until it is named.
+        let saturation = |s: Saturation| match s {
+            Saturation::Regressor => "regressor",
+            Saturation::PauseChannel => "pause_channel",
+            Saturation::PauseAll => "pause_all",
+        };
+        let hold = |h: Hold| match h {
+            Hold::Last => "last",
+            Hold::Zero => "zero",
+        };
+        assert!(SATURATIONS.iter().all(|&(name, s)| saturation(s) == name));
+        assert!(HOLDS.iter().all(|&(name, h)| hold(h) == name));
+        // The docstrings and the stubs say that `saturation=None` is "pause_channel".
+        assert_eq!(saturation(Saturation::default()), "pause_channel");
+    }
+
+    #[test]
+    fn limits_are_positive_or_infinite() {
+        assert!(check_limits(&[1.0, f64::INFINITY]).is_ok());
+        for bad in [0.0, -1.0, f64::NEG_INFINITY, f64::NAN] {
+            assert!(check_limits(&[1.0, bad]).is_err(), "{bad}");
+        }
     }
 }

@@ -113,6 +113,11 @@ pub(crate) fn non_finite(name: &str) -> PyErr {
     NonFiniteError::new_err(format!("`{name}` must be finite (got NaN or infinity)"))
 }
 
+/// A [`NonFiniteError`] for an argument where infinity is allowed but NaN is not; `why` says where and what is.
+pub(crate) fn not_a_number(name: &str, why: &str) -> PyErr {
+    NonFiniteError::new_err(format!("`{name}` has {why}"))
+}
+
 /// A [`NonFiniteError`] for a result that overflowed because of the argument `name`.
 pub(crate) fn non_finite_result(name: &str, why: &str) -> PyErr {
     NonFiniteError::new_err(format!("`{name}` is too large: {why}"))
