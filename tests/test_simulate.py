@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import doctest
+import functools
 import importlib
 import math
 import pickle
+from collections.abc import Callable
 from types import ModuleType
 
 import matplotlib
@@ -241,6 +243,81 @@ def test_the_native_loop_equals_the_python_loop_bit_for_bit(faults: Faults) -> N
     equal_runs(robot, robot_python)
 
 
+TOLD_PLANTS: dict[str, tuple[Callable[[], Plant], Callable[..., nf.Controller]]] = {
+    "pendulum": (InvertedPendulum, pendulum_controller),
+    "robot": (TwoLinkRobot, robot_controller),
+}
+TOLD_SECONDS = 2.0
+DROPOUT = (0.6, 0.9)
+
+
+@functools.cache
+def limits_at_60_percent(name: str) -> tuple[float, ...]:
+    """60 % of the peak |u_i| of the plant's unlimited run over the same time."""
+    plant, controller = TOLD_PLANTS[name]
+    free = simulate(plant(), controller(seed=0), t_end=TOLD_SECONDS)
+    return tuple(0.6 * np.abs(free.u).max(axis=0))
+
+
+def told_faults(name: str, case: str) -> Faults:
+    u_max = list(limits_at_60_percent(name))
+    noise = {"pendulum": [1e-3, 1e-2], "robot": 1e-3}[name]
+    return {
+        "saturation-aware": Faults(u_max=u_max, saturation_aware=True),
+        "saturation-unaware": Faults(u_max=u_max),
+        "dropout-hold": Faults(dropouts=[DROPOUT], hold_missing=True),
+        "dropout-no-hold": Faults(dropouts=[DROPOUT]),
+        "noise-both": Faults(noise_std=noise, u_max=u_max, dropouts=[DROPOUT], saturation_aware=True,
+                             hold_missing=True),
+        "noise-neither": Faults(noise_std=noise, u_max=u_max, dropouts=[DROPOUT]),
+    }[case]
+
+
+TOLD_CASES = ["saturation-aware", "saturation-unaware", "dropout-hold", "dropout-no-hold", "noise-both", "noise-neither"]
+
+
+@pytest.mark.parametrize("case", TOLD_CASES)
+@pytest.mark.parametrize("name", TOLD_PLANTS)
+def test_the_python_loop_tells_the_controller_as_the_native_loop_does(name: str, case: str) -> None:
+    # Saturation-aware and hold-missing runs through the loop driven from Python, passing the step options, equal
+    # the native runs bit for bit, and so do their summaries (the native one from the Rust statistics).
+    plant, controller = TOLD_PLANTS[name]
+    faults = told_faults(name, case)
+    native = simulate(plant(), controller(seed=1), t_end=TOLD_SECONDS, faults=faults, seed=5)
+    python = simulate(plant(), controller(seed=1), t_end=TOLD_SECONDS, faults=faults, seed=5, native=False)
+    assert native.native and not python.native
+    equal_runs(native, python)
+    assert python.summary()["steps"] == len(python) == round(TOLD_SECONDS / 1e-3)
+    case_run = run_case(plant(), controller(seed=1), t_end=TOLD_SECONDS, faults=faults, seed=5)
+    drop = "wall_time_s"
+    assert {k: v for k, v in python.summary().items() if k != drop} == {
+        k: v for k, v in native.summary().items() if k != drop} == {
+        k: v for k, v in case_run.summary.items() if k != drop}
+    # What the options do shows in the run, so the equality is not that of two runs that ignore them.
+    bound = np.array(limits_at_60_percent(name))
+    if faults.saturation_aware:
+        assert (np.abs(python.u) <= bound).all() and (np.abs(python.u) == bound).any()
+    elif faults.u_max is not None:
+        assert (np.abs(python.u) > bound).any() and python.saturated.any()
+    gap = (python.t >= DROPOUT[0]) & (python.t < DROPOUT[1])
+    if faults.dropouts:
+        assert np.isnan(python.x_measured[gap]).all()
+        # Held: the control of the step before the gap, and no adaptation; not held: stepping on a stale state.
+        before = np.argmax(gap) - 1
+        assert np.all(python.u[gap] == python.u[before]) == faults.hold_missing
+        assert np.all(python.parameter_norms[gap] == python.parameter_norms[before]) == faults.hold_missing
+
+
+def test_the_options_change_the_python_loop_as_they_change_the_native_one() -> None:
+    # Told and not told differ: a check that the Python loop does pass the options.
+    for name, (plant, controller) in TOLD_PLANTS.items():
+        runs = {case: simulate(plant(), controller(seed=1), t_end=TOLD_SECONDS, faults=told_faults(name, case),
+                               seed=5, native=False) for case in TOLD_CASES}
+        for on, off in [("saturation-aware", "saturation-unaware"), ("dropout-hold", "dropout-no-hold"),
+                        ("noise-both", "noise-neither")]:
+            assert not np.array_equal(runs[on].x, runs[off].x), (name, on)
+
+
 def test_the_native_loop_adapts_the_controller_in_place_and_a_case_does_not() -> None:
     controller = pendulum_controller(seed=0)
     before = controller.parameters
@@ -439,9 +516,10 @@ def test_the_controller_can_be_told_the_limits_and_the_dropouts() -> None:
     assert np.all(held.u[gap] == held.u[np.argmax(gap) - 1])
     norms = held.parameter_norms[gap]
     assert np.array_equal(norms, np.broadcast_to(norms[0], norms.shape))
-    with pytest.raises(ValueError, match="native loop"):
-        simulate(InvertedPendulum(), pendulum_controller(seed=0), t_end=0.1, native=False,
-                 faults=Faults(u_max=1.0, saturation_aware=True))
+    # A controller whose step takes no options is refused before the loop, not stopped by its TypeError.
+    with pytest.raises(ValueError, match="pass input_limits=, on_missing= to the controller's step, which does not"):
+        simulate(InvertedPendulum(), Hold(0.0), t_end=0.1, raise_on_divergence=False,
+                 faults=Faults(u_max=1.0, saturation_aware=True, hold_missing=True))
     with pytest.raises(nf.DesignError, match="u_max"):
         Faults(saturation_aware=True)
     assert pickle.loads(pickle.dumps(Faults(hold_missing=True))) == Faults(hold_missing=True)

@@ -13,7 +13,8 @@ the control held over the period (zero-order hold), with optional faults between
 With a built-in plant (:class:`~neurofuzzy.plants.InvertedPendulum`, :class:`~neurofuzzy.plants.TwoLinkRobot`)
 tracking its own reference and a native :class:`~neurofuzzy.Controller`, the whole loop runs in Rust with the GIL
 released (``nfpaper::closed_loop::run_with``); any other plant or controller runs the same loop from Python, with
-the faults applied by the same Rust code (:class:`~neurofuzzy.FaultInjector`). Both give a
+the faults applied by the same Rust code (:class:`~neurofuzzy.FaultInjector`) and what the controller is told
+of them (``saturation_aware``, ``hold_missing``) passed as the options of its step. Both give a
 :class:`SimulationResult`, and both compute its summary with the same Rust statistics
 (``nfpaper::summary::Statistics``). Every per-step quantity is recorded at the state *before* the step.
 
@@ -25,6 +26,7 @@ error with the step's index and time in a note and the partial result as the err
 from __future__ import annotations
 
 import importlib
+import inspect
 import math
 import time
 from collections.abc import Callable, Iterator, Mapping
@@ -291,7 +293,10 @@ def simulate(
     controller : Controller
         A :class:`~neurofuzzy.Controller`, or anything with ``step(x, reference, dt)`` returning an object with
         ``u`` (and, recorded when present, ``sigma``, ``in_deadzone``, ``supervised``, ``lyapunov``,
-        ``projected``); ``parameter_norms()`` is recorded when present. It adapts in place.
+        ``projected``); ``parameter_norms()`` is recorded when present. It adapts in place. With
+        ``faults.saturation_aware`` its ``step`` is also given ``input_limits=`` (the limits ``u_max``, shape
+        ``(n,)``) and with ``faults.hold_missing`` a missing measurement (NaN) with ``on_missing="last"``, as
+        :meth:`~neurofuzzy.Controller.step` takes them.
     reference : callable, optional
         ``reference(t) -> (n, p+1)``; default ``plant.reference``.
     t_end : float
@@ -380,12 +385,14 @@ def _python_loop(
     x = np.array(x0, dtype=np.float64)
     if x.shape != (n * p,):
         raise ValueError(f"x0 has shape {x.shape}, needs ({n * p},)")
-    if faults is not None and (faults.saturation_aware or faults.hold_missing):
-        raise ValueError(
-            "faults.saturation_aware and faults.hold_missing need the native loop: a built-in plant tracking its "
-            "own reference and a neurofuzzy Controller"
-        )
     injector = FaultInjector(faults, n * p, n, dt, seed) if faults is not None else None
+    # What the controller is told, as the native loop tells it: the limits on every step, and a missing
+    # measurement as missing (NaN) with the hold of the last control.
+    told: dict[str, Any] = {}
+    if faults is not None and faults.saturation_aware:
+        told["input_limits"] = np.array(np.broadcast_to(np.asarray(faults.u_max, dtype=np.float64), (n,)))
+    told_missing = {**told, "on_missing": "last"} if faults is not None and faults.hold_missing else None
+    _check_told(controller, told_missing if told_missing is not None else told)
     loaded: Optional[Any] = None
     payload_at = math.inf
     if injector is not None and injector.payload is not None:
@@ -424,6 +431,7 @@ def _python_loop(
         full = False
         for k in range(steps):
             tk = times[k]
+            present = True
             if injector is not None:
                 seen, present = injector.measure(tk, x)
                 measured[k] = seen
@@ -432,7 +440,10 @@ def _python_loop(
             else:
                 held = x
             r = reference(tk)
-            report = control(held, r, dt)
+            if told_missing is not None and not present:
+                report = control(seen, r, dt, **told_missing)
+            else:
+                report = control(held, r, dt, **told)
             if not k:
                 # The first result decides which fields exist, so the loop itself does no getattr.
                 fields = [name for name in _REPORTED if hasattr(report, name)]
@@ -481,6 +492,24 @@ def _python_loop(
         steps, t, xs, measured, refs, us, applied_us, sigmas, deadzone, saturated, projected, norms, supervised,
         lyapunov, x, dt, time.perf_counter() - start, steps, None,
     )
+
+
+def _check_told(controller: Any, options: Mapping[str, Any]) -> None:
+    """Refuses, before the loop, a controller whose ``step`` does not take the options the faults pass to it
+    (its TypeError inside the loop would end the run as if it had diverged)."""
+    if not options or isinstance(controller, Controller):
+        return
+    try:
+        signature = inspect.signature(controller.step)
+    except (TypeError, ValueError):
+        return  # no signature to check: the call will tell
+    try:
+        signature.bind(None, None, 1.0, **options)
+    except TypeError as error:
+        raise ValueError(
+            f"faults.saturation_aware and faults.hold_missing pass {', '.join(f'{k}=' for k in options)} to the "
+            f"controller's step, which does not take them ({error})"
+        ) from None
 
 
 def _assemble(

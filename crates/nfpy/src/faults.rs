@@ -98,11 +98,13 @@ impl PerEntry {
 ///     the pendulum's pole mass; a plant of one's own needs a ``with_payload(factor)`` method).
 /// saturation_aware : bool
 ///     Whether the controller is told the limits ``u_max``: its step limits ``u`` itself and adapts with the
-///     limited input, pausing a saturated channel (the controller's saturation policy). Needs ``u_max`` and the
-///     native loop. Default False: only the plant receives the limited input.
+///     limited input, pausing a saturated channel (the controller's default saturation policy; the loop driven
+///     from Python passes ``input_limits`` to the controller's ``step``). Needs ``u_max``. Default False: only
+///     the plant receives the limited input.
 /// hold_missing : bool
 ///     Whether a missing measurement is given to the controller as missing: it holds its last control and does
-///     not adapt. Needs the native loop. Default False: the controller is given the last measurement present.
+///     not adapt (the loop driven from Python passes the measurement with ``on_missing="last"``). Default
+///     False: the controller is given the last measurement present.
 ///
 /// Raises
 /// ------
