@@ -10,7 +10,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from neurofuzzy.campaign import CONTROLLERS, Case, CampaignTable, campaign, grid, operating_range, run_case, sample, write
+from neurofuzzy.campaign import (
+    CONTROLLERS,
+    Case,
+    CampaignTable,
+    campaign,
+    grid,
+    operating_range,
+    run_case,
+    sample,
+    unsaturated_peak,
+    write,
+)
 
 SHORT = 2.0
 
@@ -113,6 +124,19 @@ def test_the_saturation_aware_controller_stops_winding_up() -> None:
     aware = run_case(Case("robot", saturation=0.6, saturation_aware=True))
     assert unaware["time_saturated"] > 5.0 and unaware["projections"] > 1000
     assert aware["projections"] < unaware["projections"] / 10
+
+
+def test_the_exact_model_baseline_is_told_the_limits_and_the_dropouts() -> None:
+    # The baseline runs in the loop driven from Python, which passes it the step options as it does the adaptive
+    # controller: told the limits it commands no more than them, told of a dropout it holds its control.
+    bound = [0.6 * peak for peak in unsaturated_peak("robot")]
+    aware = run_case(Case("robot", controller="exact", saturation=0.6, saturation_aware=True, duration=5.0))
+    unaware = run_case(Case("robot", controller="exact", saturation=0.6, duration=5.0))
+    assert not aware["diverged"] and aware["peak_u_1"] <= bound[0] and aware["peak_u_2"] <= bound[1]
+    assert not unaware["diverged"] and unaware["peak_u"] > max(bound)
+    held = run_case(Case("robot", controller="exact", dropout=0.5, hold_missing=True, duration=5.0))
+    stale = run_case(Case("robot", controller="exact", dropout=0.5, duration=5.0))
+    assert not held["diverged"] and not stale["diverged"] and held["peak_u"] < stale["peak_u"]
 
 
 def test_a_written_table_reads_back_row_for_row(serial: CampaignTable, tmp_path: Path) -> None:

@@ -271,7 +271,8 @@ class ExactModelController:
     """The decoupling law with the plant's own f and G: ``u = G(x)^-1 (y_d^(p) - alpha . e - f(x))``.
 
     The baseline a model-based design would reach with a perfect model (and no disturbance model); it uses the
-    same ``alpha`` as the adaptive controller of the case.
+    same ``alpha`` as the adaptive controller of the case. Told the limits or a missing measurement (the options
+    of :meth:`~neurofuzzy.Controller.step`), it limits its control or holds it, as the adaptive one does.
 
     Parameters
     ----------
@@ -284,8 +285,18 @@ class ExactModelController:
     def __init__(self, plant: Any, alpha: Any) -> None:
         self.plant = plant
         self.alpha = np.asarray(alpha, dtype=np.float64)
+        self._u = np.zeros(self.alpha.shape[0])
 
-    def step(self, x: Any, reference: Any, dt: float) -> Any:
+    def step(
+        self,
+        x: Any,
+        reference: Any,
+        dt: float,
+        *,
+        input_limits: Any = None,
+        saturation: Optional[str] = None,
+        on_missing: Optional[str] = None,
+    ) -> Any:
         """The control at state ``x`` (``dt`` is unused: nothing adapts).
 
         Parameters
@@ -296,6 +307,13 @@ class ExactModelController:
             Shape ``(n, p+1)``.
         dt : float
             The control period.
+        input_limits : array_like, optional
+            Shape ``(n,)``: the control is limited to ``|u_i| <= input_limits[i]``.
+        saturation : str, optional
+            Unused: with nothing adapting there is no update to pause.
+        on_missing : {"last", "zero"}, optional
+            With it a measurement with a NaN entry is missing: the last control (``"last"``) or 0 (``"zero"``)
+            is held.
 
         Returns
         -------
@@ -303,11 +321,18 @@ class ExactModelController:
             With ``u``.
         """
         x = np.asarray(x, dtype=np.float64)
-        reference = np.asarray(reference, dtype=np.float64)
-        n, p = self.alpha.shape
-        e = x.reshape(n, p) - reference[:, :p]
-        r = reference[:, p] - np.sum(self.alpha * e, axis=1)
-        u = np.linalg.solve(np.asarray(self.plant.gain(x)).reshape(n, n), r - np.asarray(self.plant.drift(x)))
+        if on_missing is not None and np.isnan(x).any():
+            u = self._u if on_missing == "last" else np.zeros_like(self._u)
+        else:
+            reference = np.asarray(reference, dtype=np.float64)
+            n, p = self.alpha.shape
+            e = x.reshape(n, p) - reference[:, :p]
+            r = reference[:, p] - np.sum(self.alpha * e, axis=1)
+            u = np.linalg.solve(np.asarray(self.plant.gain(x)).reshape(n, n), r - np.asarray(self.plant.drift(x)))
+        if input_limits is not None:
+            limits = np.asarray(input_limits, dtype=np.float64)
+            u = np.clip(u, -limits, limits)
+        self._u = u
         return _Control(u)
 
 
