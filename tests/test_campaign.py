@@ -3,9 +3,17 @@
 from __future__ import annotations
 
 import concurrent.futures
+import csv
+import importlib
 import json
 import math
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -144,3 +152,121 @@ def test_a_written_table_reads_back_row_for_row(serial: CampaignTable, tmp_path:
 
     serial.to_csv(tmp_path / "campaign.csv")
     assert read(tmp_path / "campaign.csv").equal_rows(serial)
+
+
+# Seconds a separately started scheduler and its worker may take to come up, and a command to finish.
+STARTUP_S = 60.0
+COMMAND_S = 180.0
+
+
+def require_distributed() -> Any:
+    """The ``distributed`` module; without it the test is skipped, except under CI where it fails."""
+    try:
+        return importlib.import_module("distributed")
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail("distributed is required in CI (the campaign extra)")
+        pytest.skip("distributed is not installed (pip install neurofuzzy[campaign])")
+
+
+class SeparateScheduler:
+    """A Dask scheduler and one single-threaded worker, each a process of its own started from the command line
+    (as on a cluster), the worker finding the scheduler through its scheduler file."""
+
+    def __init__(self, directory: Path) -> None:
+        self.distributed = require_distributed()
+        self.file = directory / "scheduler.json"
+        self.logs = directory / "dask-logs"
+        self.logs.mkdir(parents=True)
+        self.directory = directory
+        self.processes: list[subprocess.Popen[bytes]] = []
+
+    def launch(self) -> None:
+        """Starts both without waiting: the worker waits for the scheduler file."""
+        # The scheduler chooses a free port (--port 0) and writes its address into the file once it listens.
+        self.start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
+                   str(self.file))
+        self.start("worker", "--scheduler-file", str(self.file), "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                   "--death-timeout", str(int(STARTUP_S)), "--local-directory", str(self.directory / "worker"))
+
+    def start(self, name: str, *args: str) -> None:
+        with open(self.logs / f"{name}.log", "wb") as log:
+            self.processes.append(subprocess.Popen([sys.executable, "-m", f"distributed.cli.dask_{name}", *args],
+                                                   stdout=log, stderr=subprocess.STDOUT, cwd=self.directory))
+
+    def fail(self, why: str) -> None:
+        tails = "\n".join(f"--- {log.name}\n{log.read_text(errors='replace')[-2000:]}"
+                          for log in sorted(self.logs.glob("*.log")))
+        pytest.fail(f"{why}\n{tails}")
+
+    def address(self) -> str:
+        """The scheduler's address, once its worker has connected."""
+        deadline = time.monotonic() + STARTUP_S
+        address = None
+        while address is None:
+            for process in self.processes:
+                if process.poll() is not None:
+                    self.fail(f"{process.args[2]} exited with status {process.returncode}")
+            try:
+                address = str(json.loads(self.file.read_text())["address"])
+            except (OSError, ValueError, KeyError):
+                if time.monotonic() > deadline:
+                    self.fail(f"no scheduler file after {STARTUP_S} s")
+                time.sleep(0.1)
+        try:
+            with self.distributed.Client(address, timeout=STARTUP_S) as client:
+                client.wait_for_workers(1, timeout=max(1.0, deadline - time.monotonic()))
+        except OSError as error:  # TimeoutError included
+            self.fail(f"no worker connected to {address} within {STARTUP_S} s: {error!r}")
+        return address
+
+    def stop(self) -> None:
+        for process in reversed(self.processes):
+            process.terminate()
+        for process in self.processes:
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+
+
+@pytest.fixture
+def separate_scheduler(tmp_path: Path) -> Iterator[SeparateScheduler]:
+    """A scheduler and its worker starting up; stopped after the test, whatever its outcome."""
+    cluster = SeparateScheduler(tmp_path / "dask")
+    try:
+        cluster.launch()
+        yield cluster
+    finally:
+        cluster.stop()
+
+
+def run_campaign_command(out: Path, *where: str) -> list[dict[str, str]]:
+    """``python -m neurofuzzy campaign pendulum`` as a process of its own; the rows of its campaign.csv."""
+    command = [sys.executable, "-m", "neurofuzzy", "campaign", "pendulum", "--runs", "6", "--duration", "2", *where,
+               "--no-progress", "--out", str(out)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=COMMAND_S, check=False, cwd=out.parent,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert done.returncode == 0, f"{' '.join(command)}\n{done.stdout}\n{done.stderr}"
+    with open(out / "campaign.csv", newline="") as table:
+        return list(csv.DictReader(table))
+
+
+def test_the_command_on_a_separately_started_scheduler_gives_the_local_table(
+    separate_scheduler: SeparateScheduler, tmp_path: Path
+) -> None:
+    # The local run first, while the scheduler and its worker start.
+    local = run_campaign_command(tmp_path / "local", "--workers", "1")
+    address = separate_scheduler.address()
+    on_scheduler = run_campaign_command(tmp_path / "scheduler", "--scheduler", address)
+    assert json.loads((tmp_path / "scheduler" / "summary.json").read_text())["executor"] == address
+    assert len(on_scheduler) == len(local) == 6
+    assert list(on_scheduler[0]) == list(local[0])
+
+    def without_wall_times(rows: list[dict[str, str]]) -> list[dict[str, str]]:
+        return [{k: v for k, v in row.items() if not k.startswith("wall_time")} for row in rows]
+
+    assert without_wall_times(on_scheduler) == without_wall_times(local)
+    # Every run differs from the others, so equal tables are not equal by chance.
+    assert len({tuple(row.values()) for row in without_wall_times(local)}) == 6
