@@ -17,7 +17,7 @@ use crate::adaptation::{self, Inside, Signals};
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
-use crate::estimate::{f_hat, g_hat_entry, layer_column, strength_column};
+use crate::estimate::{f_hat_from, g_hat_entry, g_hat_from, layer_column, layer_dots, strength_column};
 use crate::fsrca::lmom_location;
 use crate::linalg::{dot, solve_in_place};
 use crate::parameters::Parameters;
@@ -601,20 +601,43 @@ where
             }
         }
 
-        // rhs = f̂ + r, and Ĝ row by row. In the symmetric variant ω_ji = ω_ij bit for bit and the rule base is
-        // shared, so Ĝ_ji = Ĝ_ij is copied rather than computed again.
+        // rhs = f̂ + r, and Ĝ row by row: θc_i · a_i and the ω_ij · a_i in passes over a_i that share its loads.
+        // In the symmetric variant ω_ji = ω_ij bit for bit and the rule base is shared, so Ĝ_ji = Ĝ_ij is copied
+        // rather than computed again.
         let strengths = strengths.as_slice();
         let spreads = self.spread_regressors.as_slice();
         for i in 0..n {
             let column = strength_column(d.shared, i);
             let a = layer_column(strengths, m, column);
+            let first = if d.symmetric { i } else { 0 };
+            for j in 0..first {
+                self.g_hat[(i, j)] = self.g_hat[(j, i)];
+            }
+            // Column 0 is θc_i, column t ≥ 1 is ω_ij with j = first + t − 1.
+            let mut centre_dot = T::zero();
+            let g_hat = &mut self.g_hat;
+            layer_dots::<T, M>(
+                a,
+                1 + n - first,
+                |t| match t {
+                    0 => layer_column(theta.theta_c.as_slice(), m, i),
+                    _ => layer_column(theta.omega.as_slice(), m, i * n + first + t - 1),
+                },
+                |t, value| match t {
+                    0 => centre_dot = value,
+                    _ => {
+                        let j = first + t - 1;
+                        g_hat[(i, j)] = g_hat_from(value, i == j);
+                    }
+                },
+            );
             let spread_term = self.spreads_active.then(|| {
                 (
                     layer_column(theta.theta_a.as_slice(), m, i),
                     layer_column(spreads, m, column),
                 )
             });
-            let f_hat = f_hat::<T, M>(layer_column(theta.theta_c.as_slice(), m, i), a, spread_term);
+            let f_hat = f_hat_from::<T, M>(centre_dot, spread_term);
             let p = d.order();
             let alpha = layer_column(d.alpha.as_slice(), p, i);
             let e = layer_column(self.error.as_slice(), p, i);
@@ -638,14 +661,6 @@ where
             }
             if let Some(slot) = self.r.get_mut(i) {
                 *slot = r;
-            }
-            for j in 0..n {
-                if d.symmetric && j < i {
-                    self.g_hat[(i, j)] = self.g_hat[(j, i)];
-                    continue;
-                }
-                let omega = layer_column(theta.omega.as_slice(), m, i * n + j);
-                self.g_hat[(i, j)] = g_hat_entry::<T, M>(omega, a, i == j);
             }
         }
         if !self.g_hat.as_slice().iter().all(|g| g.is_finite()) {

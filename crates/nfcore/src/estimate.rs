@@ -12,7 +12,7 @@
 
 use nalgebra::Dim;
 
-use crate::linalg::dot;
+use crate::linalg::{dot, dots};
 use crate::real::Real;
 
 /// Column `c` of a buffer laid out `m × columns` (empty if out of range).
@@ -28,15 +28,59 @@ pub(crate) fn strength_column(shared: bool, i: usize) -> usize {
     if shared { 0 } else { i }
 }
 
-/// f̂_i = θc_i · a_i − θa_i · s_i, (25) with (27); `spreads = None` when θa and its adaptation are zero, so the
-/// spread term is known to vanish and is skipped.
+/// How many dot products with one vector [`layer_dots`] sums in one pass: with `std` four (eight running sums
+/// each, in AVX2 registers), on `no_std` targets two, so that the running sums stay in a small FPU's registers.
+pub(crate) const DOT_GROUP: usize = if cfg!(feature = "std") { 4 } else { 2 };
+
+/// The dot products `column(t) · a` for `t` in `0..count`, passed to `out(t, value)`, in passes over `a` of up to
+/// [`DOT_GROUP`] columns: the layer-3 sums of (25) and (27) that share one firing-strength vector, with the bits
+/// of [`dot`] one at a time.
 #[inline(always)]
-pub(crate) fn f_hat<T: Real, M: Dim>(theta_c: &[T], a: &[T], spreads: Option<(&[T], &[T])>) -> T {
-    let mut f = dot::<T, M>(theta_c, a);
+pub(crate) fn layer_dots<'a, T: Real + 'a, M: Dim>(
+    a: &[T],
+    count: usize,
+    column: impl Fn(usize) -> &'a [T],
+    mut out: impl FnMut(usize, T),
+) {
+    let mut start = 0;
+    while start < count {
+        let group = (count - start).min(DOT_GROUP);
+        let c = |k: usize| column(start + k);
+        let mut values = [T::zero(); 4];
+        match group {
+            1 => values[0] = dot::<T, M>(c(0), a),
+            2 => {
+                let [v0, v1] = dots::<T, M, 2>([c(0), c(1)], a);
+                values[..2].copy_from_slice(&[v0, v1]);
+            }
+            3 => {
+                let [v0, v1, v2] = dots::<T, M, 3>([c(0), c(1), c(2)], a);
+                values[..3].copy_from_slice(&[v0, v1, v2]);
+            }
+            _ => values = dots::<T, M, 4>([c(0), c(1), c(2), c(3)], a),
+        }
+        for (k, &value) in values.iter().take(group).enumerate() {
+            out(start + k, value);
+        }
+        start += group;
+    }
+}
+
+/// f̂_i = θc_i · a_i − θa_i · s_i, (25) with (27), from `θc_i · a_i` computed already (by [`layer_dots`]);
+/// `spreads = None` when θa and its adaptation are zero, so the spread term is known to vanish and is skipped.
+#[inline(always)]
+pub(crate) fn f_hat_from<T: Real, M: Dim>(centre_dot: T, spreads: Option<(&[T], &[T])>) -> T {
+    let mut f = centre_dot;
     if let Some((theta_a, s)) = spreads {
         f -= dot::<T, M>(theta_a, s);
     }
     f
+}
+
+/// Ĝ_ij of (27), (30) from `ω_ij · a_i` computed already (by [`layer_dots`]), as [`g_hat_entry`] adds `δ_ij`.
+#[inline(always)]
+pub(crate) fn g_hat_from<T: Real>(credit_dot: T, diagonal: bool) -> T {
+    if diagonal { credit_dot + T::one() } else { credit_dot }
 }
 
 /// Ĝ_ij = ω_ij · a_i + δ_ij, (27) on the diagonal and (30) off it.

@@ -87,55 +87,128 @@ where
 /// the same bits); shorter ones stay inline, where a dispatched call would cost more than it saves.
 #[inline(always)]
 pub(crate) fn dot<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
-    if cfg!(feature = "std") && x.len() >= WIDE {
-        dot_dispatched::<T, M>(x, y)
+    let [value] = dots::<T, M, 1>([x], y);
+    value
+}
+
+/// The dot products `x_g · y` of `G` vectors with one vector `y`, in one pass over `y`: each summed as [`dot`]
+/// describes (its own eight running sums, combined in the same order), so every result has the bits of the
+/// product taken alone, while `y` is loaded once for all `G`. (Vectors of another length than `y` pair their
+/// 8-blocks and their remainders separately, as nalgebra's order does; the controller's are all `m` long.)
+#[inline(always)]
+pub(crate) fn dots<T: Real, M: Dim, const G: usize>(xs: [&[T]; G], y: &[T]) -> [T; G] {
+    let mut out = [T::zero(); G];
+    if let Some(size @ 2..=4) = M::try_to_usize() {
+        for (out, x) in out.iter_mut().zip(xs) {
+            *out = small_dot(size, x, y);
+        }
+        return out;
+    }
+    // Filled in loops rather than by `array::map`, which is not always inlined.
+    let mut blocks: [&[[T; 8]]; G] = [&[]; G];
+    let mut rests: [&[T]; G] = [&[]; G];
+    for ((blocks, rest), x) in blocks.iter_mut().zip(rests.iter_mut()).zip(xs) {
+        (*blocks, *rest) = x.as_chunks::<8>();
+    }
+    let (y_blocks, y_rest) = y.as_chunks::<8>();
+    let sums = if cfg!(feature = "std") && y.len() >= WIDE {
+        running_sums_dispatched::<T, G>(blocks, y_blocks)
     } else {
-        dot_kernel::<T, M>(x, y)
+        running_sums::<T, G>(blocks, y_blocks)
+    };
+    for ((out, sums), x_rest) in out.iter_mut().zip(&sums).zip(rests) {
+        let [a0, a1, a2, a3, a4, a5, a6, a7] = *sums;
+        let mut res = T::zero();
+        res += a0 + a4;
+        res += a1 + a5;
+        res += a2 + a6;
+        res += a3 + a7;
+        for (&xv, &yv) in x_rest.iter().zip(y_rest) {
+            res += xv * yv;
+        }
+        *out = res;
+    }
+    out
+}
+
+/// nalgebra's `dot` for `M` fixed at `size` = 2, 3 or 4 (slices of another length take the blocked sum).
+#[inline(always)]
+fn small_dot<T: Real>(size: usize, x: &[T], y: &[T]) -> T {
+    match (size, x, y) {
+        (2, [x0, x1], [y0, y1]) => *x0 * *y0 + *x1 * *y1,
+        (3, [x0, x1, x2], [y0, y1, y2]) => *x0 * *y0 + *x1 * *y1 + *x2 * *y2,
+        (4, [x0, x1, x2, x3], [y0, y1, y2, y3]) => {
+            let (a, b, c, d) = (*x0 * *y0, *x1 * *y1, *x2 * *y2, *x3 * *y3);
+            (a + c) + (b + d)
+        }
+        _ => dots::<T, nalgebra::Dyn, 1>([x], y)[0],
     }
 }
 
-/// The length from which [`dot`] dispatches at run time.
+/// The length from which [`dots`] dispatches at run time.
 const WIDE: usize = 64;
 
-/// [`dot_kernel`], compiled for the CPU found at run time.
+/// [`running_sums`], compiled for the CPU found at run time. Returning the running sums, rather than combining
+/// them here, keeps the loop in full-width vector registers: combined in the same function, the combination's
+/// pairs (0+4), (1+5), … lead the compiler to keep the sums in 2-lane halves.
 #[cfg_attr(
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
-fn dot_dispatched<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
-    dot_kernel::<T, M>(x, y)
+fn running_sums_dispatched<T: Real, const G: usize>(xs: [&[[T; 8]]; G], ys: &[[T; 8]]) -> [[T; 8]; G] {
+    running_sums::<T, G>(xs, ys)
 }
 
-/// The summation of [`dot`].
+/// The eight running sums of [`dots`] of each of `G` vectors with `ys`, over their common 8-blocks.
+///
+/// Up to four vectors as long as `ys` go through one zipped loop (no bounds test per block); any other case one
+/// vector at a time.
 #[inline(always)]
-fn dot_kernel<T: Real, M: Dim>(x: &[T], y: &[T]) -> T {
-    match (M::try_to_usize(), x, y) {
-        (Some(2), [x0, x1], [y0, y1]) => return *x0 * *y0 + *x1 * *y1,
-        (Some(3), [x0, x1, x2], [y0, y1, y2]) => return *x0 * *y0 + *x1 * *y1 + *x2 * *y2,
-        (Some(4), [x0, x1, x2, x3], [y0, y1, y2, y3]) => {
-            let (a, b, c, d) = (*x0 * *y0, *x1 * *y1, *x2 * *y2, *x3 * *y3);
-            return (a + c) + (b + d);
-        }
-        _ => {}
-    }
-    let (x_blocks, x_rest) = x.as_chunks::<8>();
-    let (y_blocks, y_rest) = y.as_chunks::<8>();
-    let mut acc = [T::zero(); 8];
-    for (xs, ys) in x_blocks.iter().zip(y_blocks) {
-        for ((acc, &xv), &yv) in acc.iter_mut().zip(xs).zip(ys) {
+fn running_sums<T: Real, const G: usize>(xs: [&[[T; 8]]; G], ys: &[[T; 8]]) -> [[T; 8]; G] {
+    #[inline(always)]
+    fn add<T: Real>(acc: &mut [T; 8], x: &[T; 8], y: &[T; 8]) {
+        for ((acc, &xv), &yv) in acc.iter_mut().zip(x).zip(y) {
             *acc += xv * yv;
         }
     }
-    let [a0, a1, a2, a3, a4, a5, a6, a7] = acc;
-    let mut res = T::zero();
-    res += a0 + a4;
-    res += a1 + a5;
-    res += a2 + a6;
-    res += a3 + a7;
-    for (&xv, &yv) in x_rest.iter().zip(y_rest) {
-        res += xv * yv;
+    let mut acc = [[T::zero(); 8]; G];
+    let same = xs.iter().all(|x| x.len() == ys.len());
+    match (same, xs.as_slice(), acc.as_mut_slice()) {
+        (_, [x0], [a0]) => {
+            for (x0, y) in x0.iter().zip(ys) {
+                add(a0, x0, y);
+            }
+        }
+        (true, [x0, x1], [a0, a1]) => {
+            for ((x0, x1), y) in x0.iter().zip(*x1).zip(ys) {
+                add(a0, x0, y);
+                add(a1, x1, y);
+            }
+        }
+        (true, [x0, x1, x2], [a0, a1, a2]) => {
+            for (((x0, x1), x2), y) in x0.iter().zip(*x1).zip(*x2).zip(ys) {
+                add(a0, x0, y);
+                add(a1, x1, y);
+                add(a2, x2, y);
+            }
+        }
+        (true, [x0, x1, x2, x3], [a0, a1, a2, a3]) => {
+            for ((((x0, x1), x2), x3), y) in x0.iter().zip(*x1).zip(*x2).zip(*x3).zip(ys) {
+                add(a0, x0, y);
+                add(a1, x1, y);
+                add(a2, x2, y);
+                add(a3, x3, y);
+            }
+        }
+        (_, xs, acc) => {
+            for (acc, x) in acc.iter_mut().zip(xs) {
+                for (x, y) in x.iter().zip(ys) {
+                    add(acc, x, y);
+                }
+            }
+        }
     }
-    res
+    acc
 }
 
 /// Solves `a x = rhs` in place by Gaussian elimination with partial pivoting: `rhs` becomes `x`, `a` is destroyed.
@@ -198,6 +271,32 @@ mod tests {
         let reference = m.symmetric_eigen().eigenvalues;
         let min = reference.iter().fold(f64::INFINITY, |a, &b| a.min(b));
         assert!((min_eigenvalue(&mut m.clone(), &mut v) - min).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fused_dot_products_have_the_bits_of_nalgebra_one_at_a_time() {
+        use nalgebra::{Const, DVector, Dyn};
+        for len in [0usize, 1, 2, 3, 4, 7, 8, 9, 25, 63, 64, 65, 256, 300] {
+            let v = |seed: usize| -> DVector<f64> {
+                DVector::from_fn(len, |k, _| {
+                    ((k * 7919 + seed * 104_729) % 2001) as f64 / 997.0 - 1.0 + 1e-9 * k as f64
+                })
+            };
+            let (y, x0, x1, x2, x3) = (v(1), v(2), v(3), v(4), v(5));
+            let xs = [&x0, &x1, &x2, &x3];
+            let reference = xs.map(|x| x.dot(&y).to_bits());
+            let fused = dots::<f64, Dyn, 4>(xs.map(|x| x.as_slice()), y.as_slice());
+            assert_eq!(fused.map(f64::to_bits), reference, "length {len}");
+            let [a, b] = dots::<f64, Dyn, 2>([x2.as_slice(), x3.as_slice()], y.as_slice());
+            assert_eq!([a.to_bits(), b.to_bits()], [reference[2], reference[3]], "length {len}");
+            assert_eq!(dot::<f64, Dyn>(x1.as_slice(), y.as_slice()).to_bits(), reference[1]);
+            if len == 3 {
+                let fixed = |x: &DVector<f64>| nalgebra::Vector3::from_column_slice(x.as_slice());
+                let reference = fixed(&x0).dot(&fixed(&y)).to_bits();
+                let [value] = dots::<f64, Const<3>, 1>([x0.as_slice()], y.as_slice());
+                assert_eq!(value.to_bits(), reference);
+            }
+        }
     }
 
     #[test]
