@@ -152,23 +152,59 @@ fn step_column<T: Real>(
     layer: T,
     dt: T,
 ) -> usize {
+    step_column_pair(values, None, rates, rate_bound, inside, bound, layer, dt)
+}
+
+/// [`step_column`], with the stepped values also written to `mirror` (of the same length) when there is one:
+/// the symmetric variant's column ω_ji, which takes the values of ω_ij in the same pass.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // The column, its mirror, its rates and bound, its flag, and the box.
+fn step_column_pair<T: Real>(
+    values: &mut [T],
+    mirror: Option<&mut [T]>,
+    rates: impl Iterator<Item = T>,
+    rate_bound: T,
+    inside: &mut bool,
+    bound: T,
+    layer: T,
+    dt: T,
+) -> usize {
     let limit = bound + layer;
     // The margin covers the rounding of each rate (a sum of at most two products), of the step and of this test.
     let reach = (bound + dt * rate_bound) * (T::one() + T::lit(16.0) * T::default_epsilon());
+    // How many components end outside the box: a count (an `|=` of comparisons vectorises worse, a maximum of
+    // |θ_k| not at all).
     let mut outside = 0;
     let mut projected = 0;
     if *inside && reach <= limit {
         // |θ_k| ≤ bound and |rate| ≤ rate_bound, so |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed.
-        for (value, rate) in values.iter_mut().zip(rates) {
-            let next = *value + dt * rate;
-            *value = next;
-            outside += usize::from(next.abs() > bound);
+        match mirror {
+            Some(mirror) => {
+                for ((value, other), rate) in values.iter_mut().zip(mirror.iter_mut()).zip(rates) {
+                    let next = *value + dt * rate;
+                    *value = next;
+                    *other = next;
+                    outside += usize::from(next.abs() > bound);
+                }
+            }
+            None => {
+                for (value, rate) in values.iter_mut().zip(rates) {
+                    let next = *value + dt * rate;
+                    *value = next;
+                    outside += usize::from(next.abs() > bound);
+                }
+            }
         }
     } else {
         let inverse_layer = T::one() / layer;
         for (value, rate) in values.iter_mut().zip(rates) {
             projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
             outside += usize::from(value.abs() > bound);
+        }
+        if let Some(mirror) = mirror {
+            for (other, &value) in mirror.iter_mut().zip(values.iter()) {
+                *other = value;
+            }
         }
     }
     *inside = outside == 0;
@@ -417,12 +453,14 @@ where
                 let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
                 let rate_bound = k_ij.abs() + k_ji.abs();
                 if let Some(flag) = inside.credits.get_mut((i, j)) {
-                    projected += step_column(values, rates, rate_bound, flag, b.credits, layer, dt);
+                    let (bound, mirror) = (b.credits, Some(mirror));
+                    projected += step_column_pair(values, mirror, rates, rate_bound, flag, bound, layer, dt);
                     let flag = *flag;
                     if let Some(mirrored) = inside.credits.get_mut((j, i)) {
                         *mirrored = flag;
                     }
                 }
+                continue;
             }
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
