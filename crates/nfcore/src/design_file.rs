@@ -158,52 +158,53 @@ impl Label {
 
 /// The shape in `T` (rounded).
 fn shape_in<T: Real>(shape: Shape<f64>) -> Shape<T> {
-    match shape {
-        Shape::TypeI { b } => Shape::TypeI { b: T::lit(b) },
-        Shape::TypeII { b } => Shape::TypeII { b: T::lit(b) },
-        Shape::TypeIII { b } => Shape::TypeIII { b: T::lit(b) },
-        Shape::TypeIV { a3, a2, a1 } => Shape::TypeIV {
-            a3: T::lit(a3),
-            a2: T::lit(a2),
-            a1: T::lit(a1),
-        },
-    }
+    map_shape(shape, T::lit)
 }
 
 /// The shape in `f64` (exact).
 fn shape_out<T: Real>(shape: Shape<T>) -> Shape<f64> {
+    map_shape(shape, T::to_f64)
+}
+
+/// The shape with `f` applied to each of its numbers.
+fn map_shape<A, B>(shape: Shape<A>, f: impl Fn(A) -> B) -> Shape<B> {
     match shape {
-        Shape::TypeI { b } => Shape::TypeI { b: b.to_f64() },
-        Shape::TypeII { b } => Shape::TypeII { b: b.to_f64() },
-        Shape::TypeIII { b } => Shape::TypeIII { b: b.to_f64() },
+        Shape::TypeI { b } => Shape::TypeI { b: f(b) },
+        Shape::TypeII { b } => Shape::TypeII { b: f(b) },
+        Shape::TypeIII { b } => Shape::TypeIII { b: f(b) },
         Shape::TypeIV { a3, a2, a1 } => Shape::TypeIV {
-            a3: a3.to_f64(),
-            a2: a2.to_f64(),
-            a1: a1.to_f64(),
+            a3: f(a3),
+            a2: f(a2),
+            a1: f(a1),
         },
     }
 }
 
 /// The settings in `T` (rounded).
 fn settings_in<T: Real>(s: &Settings<f64>) -> Settings<T> {
+    map_settings(s, T::lit)
+}
+
+/// The settings with `f` applied to each of their numbers.
+fn map_settings<A: Copy, B>(s: &Settings<A>, f: impl Fn(A) -> B) -> Settings<B> {
     Settings {
         bounds: Bounds {
-            centres: T::lit(s.bounds.centres),
-            spreads: T::lit(s.bounds.spreads),
-            credits: T::lit(s.bounds.credits),
-            boundary_layer: T::lit(s.bounds.boundary_layer),
+            centres: f(s.bounds.centres),
+            spreads: f(s.bounds.spreads),
+            credits: f(s.bounds.credits),
+            boundary_layer: f(s.bounds.boundary_layer),
         },
-        deadzone: T::lit(s.deadzone),
+        deadzone: f(s.deadzone),
         supervisor: match s.supervisor {
             Supervisor::SymmetricPositiveDefinite { delta } => {
-                Supervisor::SymmetricPositiveDefinite { delta: T::lit(delta) }
+                Supervisor::SymmetricPositiveDefinite { delta: f(delta) }
             }
             Supervisor::General {
                 delta_diagonal,
                 delta_singular,
             } => Supervisor::General {
-                delta_diagonal: T::lit(delta_diagonal),
-                delta_singular: T::lit(delta_singular),
+                delta_diagonal: f(delta_diagonal),
+                delta_singular: f(delta_singular),
             },
         },
         projection: s.projection,
@@ -226,6 +227,33 @@ trait Source {
     fn rule_base<T: Real, K: Dim, L: Dim, M: Dim>(&self, i: usize) -> Result<GridRuleBase<T, K, L, M>>
     where
         DefaultAllocator: nalgebra::allocator::Allocator<K> + nalgebra::allocator::Allocator<L>;
+}
+
+/// The [`Source`] accessors of a file held in fields of the same names, fixed arrays or vectors alike.
+macro_rules! source_fields {
+    () => {
+        fn shape(&self) -> Shape<f64> {
+            self.shape
+        }
+        fn alpha(&self, i: usize, k: usize) -> f64 {
+            self.alpha[i][k]
+        }
+        fn riccati(&self, i: usize, row: usize, column: usize) -> f64 {
+            self.riccati[i][row][column]
+        }
+        fn gain_centres(&self, i: usize) -> f64 {
+            self.gain_centres[i]
+        }
+        fn gain_spreads(&self, i: usize) -> f64 {
+            self.gain_spreads[i]
+        }
+        fn gain_credits(&self, i: usize, j: usize) -> f64 {
+            self.gain_credits[i][j]
+        }
+        fn settings(&self) -> Settings<f64> {
+            self.settings
+        }
+    };
 }
 
 /// The design of `source` in `T` with the dimensions `N, P, K, L, M`, by [`Design::new`]: the one validation.
@@ -265,17 +293,19 @@ where
     )
 }
 
-/// The parameters of a file in `T`: `theta_c(i, j)`, `theta_a(i, j)` of subsystem `i` and rule `j`,
-/// `omega(i, k, j)` the credit ω_ik of rule `j`.
-fn parameters_of<T, N, M>(
+/// The parameters of a file in `T`: `theta_c[i][j]`, `theta_a[i][j]` of subsystem `i` and rule `j`,
+/// `omega[i][k][j]` the credit ω_ik of rule `j`, as fixed arrays or vectors.
+fn parameters_of<T, N, M, R, W>(
     subsystems: usize,
     rules: usize,
-    theta_c: impl Fn(usize, usize) -> f64,
-    theta_a: impl Fn(usize, usize) -> f64,
-    omega: impl Fn(usize, usize, usize) -> f64,
+    theta_c: &[R],
+    theta_a: &[R],
+    omega: &[W],
 ) -> Result<Parameters<T, N, M>>
 where
     T: Real,
+    R: AsRef<[f64]>,
+    W: AsRef<[R]>,
     N: DimMul<N>,
     M: Dim,
     DefaultAllocator: nalgebra::allocator::Allocator<M, N> + nalgebra::allocator::Allocator<M, nalgebra::DimProd<N, N>>,
@@ -291,13 +321,11 @@ where
 }
 
 /// Writes the parameters of a file into `parameters` of its sizes, in place (a firmware's stack is small).
-fn fill_parameters<T, N, M>(
-    parameters: &mut Parameters<T, N, M>,
-    theta_c: impl Fn(usize, usize) -> f64,
-    theta_a: impl Fn(usize, usize) -> f64,
-    omega: impl Fn(usize, usize, usize) -> f64,
-) where
+fn fill_parameters<T, N, M, R, W>(parameters: &mut Parameters<T, N, M>, theta_c: &[R], theta_a: &[R], omega: &[W])
+where
     T: Real,
+    R: AsRef<[f64]>,
+    W: AsRef<[R]>,
     N: DimMul<N>,
     M: Dim,
     DefaultAllocator: nalgebra::allocator::Allocator<M, N> + nalgebra::allocator::Allocator<M, nalgebra::DimProd<N, N>>,
@@ -306,14 +334,14 @@ fn fill_parameters<T, N, M>(
     for i in 0..subsystems {
         for j in 0..rules {
             if let Some(c) = parameters.theta_c.get_mut((j, i)) {
-                *c = T::lit(theta_c(i, j));
+                *c = T::lit(theta_c[i].as_ref()[j]);
             }
             if let Some(a) = parameters.theta_a.get_mut((j, i)) {
-                *a = T::lit(theta_a(i, j));
+                *a = T::lit(theta_a[i].as_ref()[j]);
             }
             for k in 0..subsystems {
                 if let Some(w) = parameters.omega.get_mut((j, i * subsystems + k)) {
-                    *w = T::lit(omega(i, k, j));
+                    *w = T::lit(omega[i].as_ref()[k].as_ref()[j]);
                 }
             }
         }
@@ -407,27 +435,7 @@ impl<const N: usize, const P: usize, const K: usize, const L: usize, const M: us
     fn order(&self) -> usize {
         P
     }
-    fn shape(&self) -> Shape<f64> {
-        self.shape
-    }
-    fn alpha(&self, i: usize, k: usize) -> f64 {
-        self.alpha[i][k]
-    }
-    fn riccati(&self, i: usize, row: usize, column: usize) -> f64 {
-        self.riccati[i][row][column]
-    }
-    fn gain_centres(&self, i: usize) -> f64 {
-        self.gain_centres[i]
-    }
-    fn gain_spreads(&self, i: usize) -> f64 {
-        self.gain_spreads[i]
-    }
-    fn gain_credits(&self, i: usize, j: usize) -> f64 {
-        self.gain_credits[i][j]
-    }
-    fn settings(&self) -> Settings<f64> {
-        self.settings
-    }
+    source_fields!();
     fn rule_base<T: Real, K2: Dim, L2: Dim, M2: Dim>(&self, i: usize) -> Result<GridRuleBase<T, K2, L2, M2>>
     where
         DefaultAllocator: nalgebra::allocator::Allocator<K2> + nalgebra::allocator::Allocator<L2>,
@@ -464,13 +472,7 @@ where
     /// [`Error::NonFinite`] naming the block with a NaN or infinity.
     #[inline(never)]
     pub fn parameters<T: Real>(&self) -> Result<Parameters<T, Const<N>, Const<M>>> {
-        parameters_of(
-            N,
-            M,
-            |i, j| self.theta_c[i][j],
-            |i, j| self.theta_a[i][j],
-            |i, k, j| self.omega[i][k][j],
-        )
+        parameters_of(N, M, &self.theta_c, &self.theta_a, &self.omega)
     }
 
     /// The controller in `T`: the design, the parameters, whether frozen and the counters.
@@ -481,12 +483,7 @@ where
     pub fn controller<T: Real>(&self) -> Result<Controller<T, Const<N>, Const<P>, Const<K>, Const<L>, Const<M>>> {
         // Filled in place: each copy of the parameters or of a controller costs a firmware its size in stack.
         let mut built = Controller::with_parameters(self.design()?, |theta| {
-            fill_parameters(
-                theta,
-                |i, j| self.theta_c[i][j],
-                |i, j| self.theta_a[i][j],
-                |i, k, j| self.omega[i][k][j],
-            );
+            fill_parameters(theta, &self.theta_c, &self.theta_a, &self.omega);
             Ok(())
         });
         if let Ok(controller) = built.as_mut() {
@@ -512,7 +509,7 @@ mod file {
     use nalgebra::{DefaultAllocator, Dim, DimMul, Dyn};
     use serde::Deserialize;
 
-    use super::{FORMAT, Label, Source, VERSION, assemble, parameters_of, shape_out};
+    use super::{FORMAT, Label, Source, VERSION, assemble, map_settings, parameters_of, shape_out};
     use crate::adaptation::{Bounds, Projection};
     use crate::controller::{Controller, Counters};
     use crate::design::{Design, Settings};
@@ -851,27 +848,7 @@ mod file {
         fn order(&self) -> usize {
             self.order
         }
-        fn shape(&self) -> Shape<f64> {
-            self.shape
-        }
-        fn alpha(&self, i: usize, k: usize) -> f64 {
-            self.alpha[i][k]
-        }
-        fn riccati(&self, i: usize, row: usize, column: usize) -> f64 {
-            self.riccati[i][row][column]
-        }
-        fn gain_centres(&self, i: usize) -> f64 {
-            self.gain_centres[i]
-        }
-        fn gain_spreads(&self, i: usize) -> f64 {
-            self.gain_spreads[i]
-        }
-        fn gain_credits(&self, i: usize, j: usize) -> f64 {
-            self.gain_credits[i][j]
-        }
-        fn settings(&self) -> Settings<f64> {
-            self.settings
-        }
+        source_fields!();
         fn rule_base<T: Real, K: Dim, L: Dim, M: Dim>(&self, i: usize) -> crate::Result<GridRuleBase<T, K, L, M>>
         where
             DefaultAllocator: nalgebra::allocator::Allocator<K> + nalgebra::allocator::Allocator<L>,
@@ -1091,7 +1068,6 @@ mod file {
                     (inputs, labels)
                 })
                 .collect();
-            let s = design.settings();
             let g = design.gains();
             DesignFile {
                 subsystems: n,
@@ -1113,30 +1089,7 @@ mod file {
                 gain_credits: (0..n)
                     .map(|i| (0..n).map(|j| g.credits[(i, j)].to_f64()).collect())
                     .collect(),
-                settings: Settings {
-                    bounds: Bounds {
-                        centres: s.bounds.centres.to_f64(),
-                        spreads: s.bounds.spreads.to_f64(),
-                        credits: s.bounds.credits.to_f64(),
-                        boundary_layer: s.bounds.boundary_layer.to_f64(),
-                    },
-                    deadzone: s.deadzone.to_f64(),
-                    supervisor: match s.supervisor {
-                        Supervisor::SymmetricPositiveDefinite { delta } => {
-                            Supervisor::SymmetricPositiveDefinite { delta: delta.to_f64() }
-                        }
-                        Supervisor::General {
-                            delta_diagonal,
-                            delta_singular,
-                        } => Supervisor::General {
-                            delta_diagonal: delta_diagonal.to_f64(),
-                            delta_singular: delta_singular.to_f64(),
-                        },
-                    },
-                    projection: s.projection,
-                    symmetric: s.symmetric,
-                    adapt_spreads: s.adapt_spreads,
-                },
+                settings: map_settings(&design.settings(), T::to_f64),
                 rule_bases,
                 learned: None,
             }
@@ -1261,9 +1214,9 @@ mod file {
             parameters_of(
                 self.subsystems,
                 self.rules(),
-                |i, j| learned.theta_c[i][j],
-                |i, j| learned.theta_a[i][j],
-                |i, k, j| learned.omega[i][k][j],
+                &learned.theta_c,
+                &learned.theta_a,
+                &learned.omega,
             )
             .map_err(|error| FileError::Invalid {
                 key: key_of(&error),
