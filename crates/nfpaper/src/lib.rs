@@ -24,6 +24,7 @@ pub mod rng;
 pub mod robot;
 #[cfg(feature = "alloc")]
 pub mod runtime;
+mod setup;
 pub mod summary;
 
 pub use closed_loop::{Channel, Horizon, Ideal, Outcome, Plants, Sample, Step, Told, Tracker, run, run_with};

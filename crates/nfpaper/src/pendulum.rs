@@ -12,16 +12,13 @@
 //! | d_0, δ | 0.005, 0.1 | docs/design.md §5 |
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, DimMin, DimMul, OMatrix, OVector, SMatrix, U1, U2};
-use nfcore::dims::{ControllerAllocator, dim};
-use nfcore::riccati::subsystem_solutions;
-use nfcore::{
-    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
-    Supervisor,
-};
+use nalgebra::{Const, DefaultAllocator, Dim, DimMin, DimMul, SMatrix, U1, U2};
+use nfcore::dims::ControllerAllocator;
+use nfcore::{Bounds, Controller, Design, GridRuleBase, Membership, Parameters, Real, Result, Shape};
 
 use crate::closed_loop::{Step, Tracker, norms};
 use crate::rng::SplitMix64;
+use crate::setup::Setup;
 
 /// The pendulum controller: one subsystem of order 2, 2 inputs with 5 labels each, 25 rules.
 pub type PendulumController<T> = Controller<T, U1, U2, U2, Const<10>, Const<25>>;
@@ -83,6 +80,26 @@ pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U2, Const<10>, Const<25>>>
     rule_base_in()
 }
 
+/// The design's numbers of §7 and docs/design.md §5.
+const SETUP: Setup = Setup {
+    subsystems: 1,
+    alpha: ALPHA,
+    q: Q,
+    rho: RHO,
+    gain_centres: 1.0 / 0.02,
+    gain_spreads: 1.0 / 0.01,
+    gain_credits: [1.0, 1.0],
+    bounds: Bounds {
+        centres: 15.0,
+        spreads: 6.0,
+        credits: 2.0,
+        boundary_layer: 0.05,
+    },
+    delta: 0.1,
+    symmetric: false,
+    adapt_spreads: true,
+};
+
 /// The design with deadzone `deadzone` (the paper's setting is [`DEADZONE`]), with fixed or runtime sizes.
 ///
 /// # Errors
@@ -97,35 +114,7 @@ where
     M: Dim,
     DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
 {
-    let (n, p) = (dim::<N>("subsystems", 1)?, dim::<P>("order", 2)?);
-    let alpha = OMatrix::<T, P, N>::from_fn_generic(p, n, |r, _| T::lit(ALPHA[r]));
-    let q = OMatrix::<T, P, P>::identity_generic(p, p) * T::lit(Q);
-    let riccati = subsystem_solutions(&alpha, &q, T::lit(RHO))?;
-    let base = rule_base_in::<T, K, L, M>()?;
-    Design::new(
-        OVector::<_, N>::from_fn_generic(n, U1, |_, _| base.clone()),
-        Shape::TypeIII { b: T::lit(2.0) },
-        alpha,
-        riccati,
-        Gains {
-            centres: OVector::<T, N>::from_element_generic(n, U1, T::lit(1.0 / 0.02)),
-            spreads: OVector::<T, N>::from_element_generic(n, U1, T::lit(1.0 / 0.01)),
-            credits: OMatrix::<T, N, N>::from_element_generic(n, n, T::one()),
-        },
-        Settings {
-            bounds: Bounds {
-                centres: T::lit(15.0),
-                spreads: T::lit(6.0),
-                credits: T::lit(2.0),
-                boundary_layer: T::lit(0.05),
-            },
-            deadzone,
-            supervisor: Supervisor::SymmetricPositiveDefinite { delta: T::lit(0.1) },
-            projection: Projection::Componentwise,
-            symmetric: false,
-            adapt_spreads: true,
-        },
-    )
+    SETUP.design(deadzone, rule_base_in)
 }
 
 /// The design with the pendulum's fixed sizes.

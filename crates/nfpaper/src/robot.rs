@@ -12,15 +12,12 @@
 //! | d_0, δ | 0.01 (and 0.5 for Fig. 12's second run), 0.02 | docs/design.md §5 |
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, DimMin, DimMul, OMatrix, OVector, SMatrix, U1, U2, U4};
-use nfcore::dims::{ControllerAllocator, dim};
-use nfcore::riccati::subsystem_solutions;
-use nfcore::{
-    Bounds, Controller, Design, Gains, GridRuleBase, Membership, Parameters, Projection, Real, Result, Settings, Shape,
-    Supervisor,
-};
+use nalgebra::{Const, DefaultAllocator, Dim, DimMin, DimMul, SMatrix, U2, U4};
+use nfcore::dims::ControllerAllocator;
+use nfcore::{Bounds, Controller, Design, GridRuleBase, Membership, Parameters, Real, Result};
 
 use crate::closed_loop::{Step, Tracker, norms};
+use crate::setup::Setup;
 
 /// The robot controller: two subsystems of order 2, 4 inputs with 4 labels each, 256 rules.
 pub type RobotController<T> = Controller<T, U2, U2, U4, Const<16>, Const<256>>;
@@ -91,6 +88,27 @@ pub fn rule_base<T: Real>() -> Result<GridRuleBase<T, U4, Const<16>, Const<256>>
     rule_base_in()
 }
 
+/// The design's numbers of §7 and docs/design.md §5: R_1 = blockdiag(0.005 I, 3000 I, 2000 I),
+/// R_2 = blockdiag(0.005 I, 2000 I, 3000 I), so row i of the credit gains is ω_i·'s.
+const SETUP: Setup = Setup {
+    subsystems: 2,
+    alpha: ALPHA,
+    q: Q,
+    rho: RHO,
+    gain_centres: 1.0 / 0.005,
+    gain_spreads: 1.0,
+    gain_credits: [1.0 / 3000.0, 1.0 / 2000.0],
+    bounds: Bounds {
+        centres: 100.0,
+        spreads: 6.0,
+        credits: 2.0,
+        boundary_layer: 0.05,
+    },
+    delta: 0.02,
+    symmetric: true,
+    adapt_spreads: false,
+};
+
 /// The symmetric design with deadzone `deadzone`, with fixed or runtime sizes.
 ///
 /// # Errors
@@ -105,38 +123,7 @@ where
     M: Dim,
     DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
 {
-    let (n, p) = (dim::<N>("subsystems", 2)?, dim::<P>("order", 2)?);
-    let alpha = OMatrix::<T, P, N>::from_fn_generic(p, n, |r, _| T::lit(ALPHA[r]));
-    let q = OMatrix::<T, P, P>::identity_generic(p, p) * T::lit(Q);
-    let riccati = subsystem_solutions(&alpha, &q, T::lit(RHO))?;
-    let base = rule_base_in::<T, K, L, M>()?;
-    // R_1 = blockdiag(0.005 I, 3000 I, 2000 I), R_2 = blockdiag(0.005 I, 2000 I, 3000 I): row i is ω_i·'s gain.
-    let credits =
-        OMatrix::<T, N, N>::from_fn_generic(n, n, |r, c| T::lit(if r == c { 1.0 / 3000.0 } else { 1.0 / 2000.0 }));
-    Design::new(
-        OVector::<_, N>::from_fn_generic(n, U1, |_, _| base.clone()),
-        Shape::TypeIII { b: T::lit(2.0) },
-        alpha,
-        riccati,
-        Gains {
-            centres: OVector::<T, N>::from_element_generic(n, U1, T::lit(1.0 / 0.005)),
-            spreads: OVector::<T, N>::from_element_generic(n, U1, T::one()),
-            credits,
-        },
-        Settings {
-            bounds: Bounds {
-                centres: T::lit(100.0),
-                spreads: T::lit(6.0),
-                credits: T::lit(2.0),
-                boundary_layer: T::lit(0.05),
-            },
-            deadzone,
-            supervisor: Supervisor::SymmetricPositiveDefinite { delta: T::lit(0.02) },
-            projection: Projection::Componentwise,
-            symmetric: true,
-            adapt_spreads: false,
-        },
-    )
+    SETUP.design(deadzone, rule_base_in)
 }
 
 /// The symmetric design with the robot's fixed sizes.
