@@ -64,6 +64,16 @@ pub(crate) fn product(name: &'static str, factors: &[usize], max: usize) -> Resu
 pub fn check_controller(subsystems: usize, order: usize, rules: usize) -> Result<()> {
     at_most("subsystems n", subsystems, MAX_SUBSYSTEMS)?;
     at_most("order p", order, MAX_ORDER)?;
+    check_parameters(subsystems, rules)
+}
+
+/// Checks the sizes of learned parameters: `n` and `m` within their ceilings and `m · (2n + n²)` parameters at
+/// most [`MAX_PARAMETERS`].
+///
+/// # Errors
+/// [`Error::OutOfRange`] naming the size.
+pub fn check_parameters(subsystems: usize, rules: usize) -> Result<()> {
+    at_most("subsystems n", subsystems, MAX_SUBSYSTEMS)?;
     at_most("rules m", rules, MAX_RULES)?;
     // n ≤ 64, so 2n + n² cannot overflow.
     product(
@@ -104,5 +114,6 @@ mod tests {
             Err(Error::OutOfRange { name: "x", .. })
         ));
         assert_eq!(product("x", &[3, 5], 15), Ok(15));
+        assert!(check_parameters(64, 4096).is_err() && check_parameters(2, 256).is_ok());
     }
 }

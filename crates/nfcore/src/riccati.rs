@@ -203,13 +203,33 @@ where
     N: Dim,
     DefaultAllocator: Allocator<P, P> + Allocator<P> + Allocator<P, N> + Allocator<N>,
 {
+    check_subsystem_solutions_with_weights(alpha, |_| q, rho, riccati)
+}
+
+/// [`check_subsystem_solutions`] with a weight of its own for each subsystem: `weight(i)` is `Q_i`.
+///
+/// # Errors
+/// As [`check_subsystem_solutions`].
+pub fn check_subsystem_solutions_with_weights<'q, T, P, N>(
+    alpha: &OMatrix<T, P, N>,
+    weight: impl Fn(usize) -> &'q OMatrix<T, P, P>,
+    rho: T,
+    riccati: &OVector<OMatrix<T, P, P>, N>,
+) -> Result<()>
+where
+    T: Real,
+    P: Dim,
+    N: Dim,
+    DefaultAllocator: Allocator<P, P> + Allocator<P> + Allocator<P, N> + Allocator<N>,
+    OMatrix<T, P, P>: 'q,
+{
     let (order, _) = alpha.shape_generic();
     crate::error::same_size("riccati (subsystems)", alpha.ncols(), riccati.len())?;
     let b = try_input_vector(order)?;
     for (i, (column, p)) in alpha.column_iter().zip(riccati.iter()).enumerate() {
         let column = column.into_owned();
         check_hurwitz(&column, i)?;
-        check_solution(&companion(&column)?, &b, q, rho, p).map_err(|error| match error {
+        check_solution(&companion(&column)?, &b, weight(i), rho, p).map_err(|error| match error {
             Error::Residual {
                 name,
                 residual,
