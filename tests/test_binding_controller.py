@@ -542,11 +542,11 @@ def test_sizes_are_checked_before_allocating() -> None:
     with pytest.raises(nf.DimensionError, match="1 <= subsystems <= 64"):
         nf.Design(rule_base([0]), np.ones((100, 2)), **design_kwargs())
     labels = [nf.Membership.gaussian(0.0, 1.0)] * 2
-    with pytest.raises(nf.DesignError, match="more than 1048576 rules"):
+    with pytest.raises(nf.DesignError, match=r"number of rules .* allowed range \[1, 1048576\]"):
         nf.GridRuleBase(list(range(40)), [labels] * 40)
     # 64 subsystems of 4096 rules would hold 17 million parameters.
     big = nf.GridRuleBase(list(range(12)), [labels] * 12)
-    with pytest.raises(nf.DesignError, match="parameters \\(2 n \\+ n\\^2\\) m"):
+    with pytest.raises(nf.DesignError, match=r"`parameters m \(2n \+ n\^2\)` = .* allowed range \[1, 16777216\]"):
         nf.Design(big, np.tile([[2.0, 3.0]], (64, 1)), **design_kwargs())
 
 

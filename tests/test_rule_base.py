@@ -127,7 +127,7 @@ PENDULUM = GridRuleBase([0, 1], [[Membership.gaussian(c, 1.0) for c in (-1.0, 0.
         (
             lambda: GridRuleBase(list(range(40)), [[Membership.gaussian(0.0, 1.0)] * 2] * 40),
             DesignError,
-            "more than 1048576 rules",
+            r"number of rules .* allowed range \[1, 1048576\]",
         ),
         (lambda: PENDULUM.rule_labels(True), TypeError, "`rule` must be an int, got bool"),
         (lambda: PENDULUM.labels(2**70), IndexError, "`k`"),

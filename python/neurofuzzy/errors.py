@@ -26,7 +26,7 @@ class NeuroFuzzyError(ValueError):
 
 
 class DesignError(NeuroFuzzyError):
-    """A design parameter is out of its allowed range or contradicts another one."""
+    """A design parameter is out of its allowed range, contradicts another one, or is missing."""
 
 
 class InfeasibleDesignError(DesignError):

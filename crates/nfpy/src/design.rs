@@ -9,7 +9,7 @@ use pyo3::types::{PyDict, PyList, PyTuple, PyType};
 
 use crate::convert::{self, choice, flag_or, instance, items, read_any, read_shape, real, real_or, to_array};
 use crate::error::{self, from_core};
-use crate::limits::{self, MAX_ORDER, MAX_SUBSYSTEMS};
+use crate::limits::{MAX_ORDER, MAX_SUBSYSTEMS};
 use crate::membership::Shape;
 use crate::riccati::{check_given, check_hurwitz};
 use crate::rule_base::GridRuleBase;
@@ -215,7 +215,7 @@ impl Design {
         }
         let bases = rule_bases(spec.rule_bases, n)?;
         let m = bases.first().map_or(0, |b| b.0.rules());
-        limits::parameters(n, m)?;
+        from_core(nfcore::limits::check_controller(n, p, m))?;
         // alpha: row i is α_i, which is column i of nfcore's p×n matrix: the same memory.
         let alpha = DMatrix::from_column_slice(p, n, &alpha_values);
         let companions = (0..n)
@@ -291,53 +291,50 @@ impl Design {
             gains.clone(),
             settings,
         ))?;
-        let riccati_matrices: Vec<DMatrix<f64>> = match spec.riccati {
+        // A given P is checked by the design (symmetric positive definite), then against (35).
+        let weighted = spec.q.is_some() || spec.rho.is_some();
+        let (riccati_matrices, given) = match spec.riccati {
             Some(given) => {
                 let matrices: Vec<DMatrix<f64>> = read_shape(given, "riccati", &[n, p, p])?
                     .chunks_exact(p * p)
                     .map(|c| row_major(p, p, c))
                     .collect();
-                let weighted = spec.q.is_some() || spec.rho.is_some();
                 let weights = q_matrices(spec.q, n, p)?;
                 let rho = real_or(spec.rho, "rho", defaults::RHO)?;
-                for (i, (a, pm)) in companions.iter().zip(&matrices).enumerate() {
-                    convert::finite("riccati", pm.as_slice())?;
-                    if !(pm.clone() - pm.transpose())
-                        .iter()
-                        .all(|v| v.abs() <= 1e-9 * pm.amax())
-                    {
-                        return Err(error::design(format!("`riccati[{i}]` must be symmetric")));
-                    }
-                    if nalgebra::Cholesky::new(pm.clone()).is_none() {
-                        return Err(error::design(format!("`riccati[{i}]` must be positive definite")));
-                    }
-                    check_given(i, a, pm, weighted.then(|| (&weights[i], rho)))?;
-                }
-                matrices
+                (matrices, Some((weights, rho)))
             }
             None => {
                 let weights = q_matrices(spec.q, n, p)?;
                 let rho = real_or(spec.rho, "rho", defaults::RHO)?;
                 let b = riccati::input_vector(Dyn(p));
-                from_core(py.detach(|| {
+                let solved = from_core(py.detach(|| {
                     companions
                         .iter()
                         .zip(&weights)
                         .map(|(a, weight)| riccati::solve(a, &b, weight, rho).map(|s| s.p))
                         .collect::<nfcore::Result<Vec<_>>>()
-                }))?
+                }))?;
+                (solved, None)
             }
         };
-
-        from_core(CoreDesign::new(
+        let riccati = DVector::from_vec(riccati_matrices);
+        let design = from_core(CoreDesign::new(
             rule_bases,
             shape,
             alpha,
-            DVector::from_vec(riccati_matrices),
+            riccati.clone(),
             gains,
             settings,
-        ))
-        .map(Self)
+        ))?;
+        if let Some((weights, rho)) = given {
+            check_given(
+                design.alpha(),
+                &companions,
+                &riccati,
+                weighted.then_some((weights.as_slice(), rho)),
+            )?;
+        }
+        Ok(Self(design))
     }
 
     fn n(&self) -> usize {

@@ -49,7 +49,8 @@ pub(crate) fn class_of(error: &Error) -> Class {
         | Error::NotHurwitz(_)
         | Error::NotHurwitzRoot { .. }
         | Error::Residual { .. }
-        | Error::Inconsistent(_) => Class::Design,
+        | Error::Inconsistent(_)
+        | Error::Missing(_) => Class::Design,
         Error::Infeasible { .. } => Class::InfeasibleDesign,
         Error::Dimension { .. } => Class::Dimension,
         // A finite input that overflows in the arithmetic is reported with the non-finite inputs.
@@ -177,6 +178,7 @@ mod tests {
             (Error::NoConvergence("Riccati"), Class::Convergence),
             (Error::NoRuleFired, Class::NoRuleFired),
             (Error::Inconsistent("why"), Class::Design),
+            (Error::Missing("deadzone"), Class::Design),
         ];
         for (error, class) in cases {
             assert_eq!(class_of(&error), class, "{error:?}");

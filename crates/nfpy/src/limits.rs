@@ -7,12 +7,10 @@
 use crate::error;
 use pyo3::PyResult;
 
-/// The ceilings of the core, checked here too before Python's arguments are converted: order `p`, subsystems `n`,
-/// rules `m`, learned parameters `(2 n + n²) m`, points of an output grid, points × rules of a numerical
-/// defuzzification, and points × rules of the credit fit.
-pub(crate) use nfcore::limits::{
-    MAX_FIT_ENTRIES, MAX_GRID_EVALUATIONS, MAX_GRID_POINTS, MAX_ORDER, MAX_PARAMETERS, MAX_RULES, MAX_SUBSYSTEMS,
-};
+/// The ceilings of the core that shape what Python may pass: order `p`, subsystems `n`, points of an output grid,
+/// points × rules of a numerical defuzzification, and points × rules of the credit fit. The core's own checks
+/// (`nfcore::limits::check_controller`, `check_parameters`) are called for the controller's sizes.
+pub(crate) use nfcore::limits::{MAX_FIT_ENTRIES, MAX_GRID_EVALUATIONS, MAX_GRID_POINTS, MAX_ORDER, MAX_SUBSYSTEMS};
 
 /// The largest batch output (states × rules) of a single call.
 pub(crate) const MAX_BATCH_ENTRIES: usize = 1 << 26;
@@ -49,36 +47,4 @@ pub(crate) fn order(name: &str, shape: &[usize], p: usize) -> PyResult<usize> {
             &format!("order p with 1 <= p <= {MAX_ORDER}"),
         ))
     }
-}
-
-/// Checks the rule count `labels[0] · labels[1] · …` of a grid before the grid exists.
-pub(crate) fn rules(label_counts: impl IntoIterator<Item = usize>) -> PyResult<usize> {
-    let mut rules: usize = 1;
-    for count in label_counts {
-        rules = rules.saturating_mul(count.max(1));
-        if rules > MAX_RULES {
-            return Err(error::design(format!(
-                "`labels` make more than {MAX_RULES} rules (the product of the label counts): use fewer labels or \
-                 inputs"
-            )));
-        }
-    }
-    Ok(rules)
-}
-
-/// Checks that `n` subsystems of `m` rules stay within [`MAX_SUBSYSTEMS`] and [`MAX_PARAMETERS`].
-pub(crate) fn parameters(n: usize, m: usize) -> PyResult<()> {
-    if n > MAX_SUBSYSTEMS {
-        return Err(error::design(format!(
-            "{n} subsystems are more than the {MAX_SUBSYSTEMS} supported"
-        )));
-    }
-    let count = (2 * n + n * n).saturating_mul(m);
-    if count > MAX_PARAMETERS {
-        return Err(error::design(format!(
-            "{n} subsystems of {m} rules have {count} parameters (2 n + n^2) m, more than the {MAX_PARAMETERS} \
-             supported: use fewer rules"
-        )));
-    }
-    Ok(())
 }

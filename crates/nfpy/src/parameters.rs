@@ -1,7 +1,6 @@
 //! The learned parameters as an immutable Python object, mirroring `nfcore::Parameters` with runtime sizes.
 
 use nalgebra::Dyn;
-use nfcore::defaults;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -9,7 +8,6 @@ use pyo3::types::{PyDict, PyTuple, PyType};
 use crate::convert::{instance, read_any, read_shape, to_array};
 use crate::design::{Design, Keys};
 use crate::error::{self, from_core};
-use crate::limits;
 
 pub(crate) type CoreParameters = nfcore::Parameters<f64, Dyn, Dyn>;
 
@@ -69,23 +67,16 @@ impl Parameters {
             [n, m] if n > 0 && m > 0 => (n, m),
             _ => return Err(error::dimension("theta_c", &shape, "(n, m) with n, m >= 1")),
         };
-        limits::parameters(n, m)?;
+        from_core(nfcore::limits::check_parameters(n, m))?;
         let ta = read_shape(theta_a, "theta_a", &[n, m])?;
         let om = read_shape(omega, "omega", &[n, n, m])?;
         // Row i of (n, m) in C order is column i of nfcore's m×n matrix; (n, n, m) is its m×n² matrix.
         from_core(CoreParameters::from_slices(n, m, &tc, &ta, &om)).map(Self)
     }
 
-    /// The initial parameters of `design`: θc = θa = 0, ω_ii = [`defaults::INITIAL_CREDIT`], ω_ij = 0.
+    /// The initial parameters of `design`, the core's [`nfcore::Parameters::initial`].
     pub(crate) fn initial_for(design: &Design) -> Self {
-        let (n, m) = (design.0.subsystems(), design.0.rules());
-        let mut theta = CoreParameters::zeros(Dyn(n), Dyn(m));
-        for i in 0..n {
-            if let Some(credits) = theta.credits_mut(i, i) {
-                credits.fill(defaults::INITIAL_CREDIT);
-            }
-        }
-        Self(theta)
+        Self(CoreParameters::initial(&design.0))
     }
 }
 

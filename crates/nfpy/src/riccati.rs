@@ -241,40 +241,33 @@ pub(crate) fn check_hurwitz(i: usize, alpha: &[f64]) -> PyResult<()> {
     from_core(nfcore::hurwitz::check_hurwitz(&DVector::from_column_slice(alpha), i))
 }
 
-/// Checks a user-given `P_i` against the error dynamics `a` (the companion matrix of α_i).
+/// Checks the user-given `P_i` of `riccati`, already found symmetric positive definite by the design, against the
+/// error dynamics of `alpha` (column `i` is α_i, `companions[i]` its companion matrix).
 ///
-/// With `weight = Some((Q_i, ρ))`, `P_i` must solve (35) for them (nfcore's check, with the residual in the error).
-/// Without, `P_i` must solve (35) for *some* `Q > 0` and ρ, which holds exactly when `Aᵀ P + P A` is negative
-/// definite (then ρ large enough leaves `Q > 0`).
+/// With `weights = Some((Q, ρ))`, each `P_i` must solve (35) for `Q_i` and ρ (nfcore's check, with the residual in
+/// the error). Without, `P_i` must solve (35) for *some* `Q > 0` and ρ, which holds exactly when `Aᵀ P + P A` is
+/// negative definite (then ρ large enough leaves `Q > 0`).
 pub(crate) fn check_given(
-    i: usize,
-    a: &DMatrix<f64>,
-    p: &DMatrix<f64>,
-    weight: Option<(&DMatrix<f64>, f64)>,
+    alpha: &DMatrix<f64>,
+    companions: &[DMatrix<f64>],
+    riccati: &DVector<DMatrix<f64>>,
+    weights: Option<(&[DMatrix<f64>], f64)>,
 ) -> PyResult<()> {
-    let lyapunov = a.transpose() * p + p * a;
-    match weight {
-        Some((q, rho)) => {
-            let b = riccati::input_vector(nalgebra::Dyn(p.nrows()));
-            match riccati::check_solution(a, &b, q, rho, p) {
-                Err(nfcore::Error::Residual {
-                    name,
-                    residual,
-                    tolerance,
-                    ..
-                }) => from_core(Err(nfcore::Error::Residual {
-                    name,
-                    subsystem: i,
-                    residual,
-                    tolerance,
-                })),
-                other => from_core(other.map(|_| ())),
-            }
-        }
-        None if Cholesky::new(-lyapunov).is_some() => Ok(()),
-        None => Err(error::design(format!(
-            "`riccati[{i}]` solves (35) for no Q > 0 and rho: A^T P + P A must be negative definite, with A the \
-             companion matrix of `alpha[{i}]`; leave out `riccati` to have P solved"
-        ))),
+    if let Some((q, rho)) = weights {
+        return from_core(riccati::check_subsystem_solutions_with_weights(
+            alpha,
+            |i| &q[i],
+            rho,
+            riccati,
+        ));
     }
+    for (i, (a, p)) in companions.iter().zip(riccati.iter()).enumerate() {
+        if Cholesky::new(-(a.transpose() * p + p * a)).is_none() {
+            return Err(error::design(format!(
+                "`riccati[{i}]` solves (35) for no Q > 0 and rho: A^T P + P A must be negative definite, with A the \
+                 companion matrix of `alpha[{i}]`; leave out `riccati` to have P solved"
+            )));
+        }
+    }
+    Ok(())
 }

@@ -9,7 +9,7 @@ use pyo3::types::PyTuple;
 
 use crate::convert::{self, as_array, items};
 use crate::error::{self, from_core};
-use crate::limits::{self, MAX_BATCH_ENTRIES};
+use crate::limits::MAX_BATCH_ENTRIES;
 use crate::membership::{Membership, label, label_from_dict, label_to_dict};
 use pyo3::types::{PyDict, PyList};
 
@@ -68,7 +68,6 @@ impl GridRuleBase {
             .enumerate()
             .map(|(k, set)| items(set, &format!("labels[{k}]"), "a list of Membership"))
             .collect::<PyResult<Vec<_>>>()?;
-        limits::rules(lists.iter().map(Vec::len))?;
         let labels: Vec<Vec<membership::Membership<f64>>> = lists
             .iter()
             .enumerate()
@@ -357,7 +356,6 @@ impl GridRuleBase {
             .enumerate()
             .map(|(k, set)| items(set, &format!("{name}.labels[{k}]"), "a list of labels"))
             .collect::<PyResult<Vec<_>>>()?;
-        limits::rules(lists.iter().map(Vec::len))?;
         let labels = lists
             .iter()
             .enumerate()
