@@ -18,6 +18,13 @@
 //!   level γ*.
 //! - [`fsrca`]: the standalone FS-RCA fuzzy system: two-stage rule credits, LMOM implication (15)-(16) and the
 //!   centre-average defuzzifier (10); [`defuzzifier`]: the centre-of-area (9) and max-criterion (11) ones.
+//! - [`hurwitz`]: whether α_i makes the error dynamics (24) stable, naming the offending root.
+//! - [`step_options`]: the step's extensions beyond the paper, a saturating actuator and a missing measurement.
+//! - [`limits`]: the ceilings on sizes, checked before anything is allocated.
+//! - [`dims`]: sizes as nalgebra dimensions, `Const` or `Dyn`, and the allocator bound they need.
+//! - [`real`]: the scalar type, `f32` or `f64`; [`error`]: the crate's one error type.
+//! - Internal: `estimate`, layer 3 (§4.2), the estimates f̂_i, Ĝ_ij and the regressor; `linalg`, the small
+//!   in-place kernels of the control path; `lyapunov`, the Lyapunov equation under (35) and γ*.
 //!
 //! Every computation is generic over the scalar ([`Real`]: `f32` or `f64`) and over nalgebra dimensions:
 //! `Const<N>` sizes need no allocator, `Dyn` sizes need the `alloc` feature (`std` implies it). nalgebra is
