@@ -64,7 +64,7 @@ pub(crate) fn product(name: &'static str, factors: &[usize], max: usize) -> Resu
 pub fn check_controller(subsystems: usize, order: usize, rules: usize) -> Result<()> {
     at_most("subsystems n", subsystems, MAX_SUBSYSTEMS)?;
     at_most("order p", order, MAX_ORDER)?;
-    check_parameters(subsystems, rules)
+    check_rules_and_count(subsystems, rules)
 }
 
 /// Checks the sizes of learned parameters: `n` and `m` within their ceilings and `m · (2n + n²)` parameters at
@@ -74,6 +74,11 @@ pub fn check_controller(subsystems: usize, order: usize, rules: usize) -> Result
 /// [`Error::OutOfRange`] naming the size.
 pub fn check_parameters(subsystems: usize, rules: usize) -> Result<()> {
     at_most("subsystems n", subsystems, MAX_SUBSYSTEMS)?;
+    check_rules_and_count(subsystems, rules)
+}
+
+/// The checks of `m` and of the parameter count, for `n` already within [`MAX_SUBSYSTEMS`].
+fn check_rules_and_count(subsystems: usize, rules: usize) -> Result<()> {
     at_most("rules m", rules, MAX_RULES)?;
     // n ≤ 64, so 2n + n² cannot overflow.
     product(
