@@ -627,7 +627,10 @@ where
                     0 => centre_dot = value,
                     _ => {
                         let j = first + t - 1;
-                        g_hat[(i, j)] = g_hat_from(value, i == j);
+                        // `get_mut`: an index the optimiser cannot bound would bring a panic into the loop.
+                        if let Some(slot) = g_hat.get_mut((i, j)) {
+                            *slot = g_hat_from(value, i == j);
+                        }
                     }
                 },
             );
