@@ -216,7 +216,8 @@ where
         };
         fill(&mut controller.parameters)?;
         check_parameters(&controller.design, &controller.parameters)?;
-        controller.spreads_active = spreads_active(&controller.design, &controller.parameters);
+        controller.spreads_active =
+            spreads_active(controller.design.adapt_spreads, controller.parameters.theta_a.iter());
         controller.inside = Inside::of(&controller.parameters, &controller.design.bounds);
         Ok(controller)
     }
@@ -239,7 +240,7 @@ where
     /// are not symmetric in the symmetric variant. On error nothing changes.
     pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
         check_parameters(&self.design, &parameters)?;
-        self.spreads_active = spreads_active(&self.design, &parameters);
+        self.spreads_active = spreads_active(self.design.adapt_spreads, parameters.theta_a.iter());
         self.inside = Inside::of(&parameters, &self.design.bounds);
         self.parameters = parameters;
         Ok(())
@@ -833,18 +834,9 @@ where
     Ok(())
 }
 
-/// Whether the spread regressors are computed: the spreads adapt, or some spread is not zero.
-fn spreads_active<T, N, P, K, L, M>(design: &Design<T, N, P, K, L, M>, parameters: &Parameters<T, N, M>) -> bool
-where
-    T: Real,
-    N: DimMul<N>,
-    P: Dim,
-    K: Dim,
-    L: Dim,
-    M: Dim,
-    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
-{
-    design.adapt_spreads || parameters.theta_a.iter().any(|&v| v != T::zero())
+/// Whether the spread regressors are computed: the spreads adapt, or some spread θa is not zero.
+fn spreads_active<'a, T: Real>(adapt_spreads: bool, theta_a: impl IntoIterator<Item = &'a T>) -> bool {
+    adapt_spreads || theta_a.into_iter().any(|&v| v != T::zero())
 }
 
 /// `Ok(())` if every value lies in `[−limit, limit]`.
