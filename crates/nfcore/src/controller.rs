@@ -275,6 +275,45 @@ where
         &self.u
     }
 
+    /// The adaptation errors σ of the last measured step (zeros before the first).
+    pub fn sigma(&self) -> &OVector<T, N> {
+        &self.sigma
+    }
+
+    /// `V = ½ Σ e_iᵀ P_i e_i` of the last measured step (0 before the first).
+    pub fn lyapunov(&self) -> T {
+        self.lyapunov
+    }
+
+    /// Restores what the last step left for a later one to read (with the parameters, the counters and the
+    /// firing strengths, a checkpoint restore): the control `u` that a held step ([`Hold::Last`]) returns, and
+    /// the σ and V that a held step reports ([`Self::control`], [`Self::sigma`], [`Self::lyapunov`]). The
+    /// `error`, `f_hat`, `g_hat` and `r` of a later held report stay those of this controller's last computation.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] for `u` or `sigma` not `n` long, [`Error::NonFinite`] for NaN or infinity,
+    /// [`Error::OutOfRange`] for `lyapunov < 0`. On error nothing changes.
+    pub fn restore_observables(&mut self, u: &[T], sigma: &[T], lyapunov: T) -> Result<()> {
+        let n = self.design.subsystems();
+        same_size("u (subsystems n)", n, u.len())?;
+        same_size("sigma (subsystems n)", n, sigma.len())?;
+        all_finite("u", u)?;
+        all_finite("sigma", sigma)?;
+        finite("lyapunov", lyapunov)?;
+        if lyapunov < T::zero() {
+            return Err(Error::OutOfRange {
+                name: "lyapunov",
+                value: lyapunov.to_f64(),
+                min: 0.0,
+                max: f64::INFINITY,
+            });
+        }
+        self.u.as_mut_slice().copy_from_slice(u);
+        self.sigma.as_mut_slice().copy_from_slice(sigma);
+        self.lyapunov = lyapunov;
+        Ok(())
+    }
+
     /// The firing strengths `a_i` of the last step (layer 2 of §4.2).
     pub fn strengths(&self, i: usize) -> Option<&[T]> {
         let column = strength_column(self.design.shared, i);

@@ -269,6 +269,47 @@ fn a_missing_measurement_holds_the_control_and_resumes() {
 }
 
 #[test]
+fn a_restore_of_the_observables_holds_the_original_control() {
+    let mut ctrl = controller(2, false, Projection::Componentwise, 1.0);
+    let x = DMatrix::from_column_slice(2, 2, &[0.9, -0.4, -0.2, 0.1]);
+    let r = reference(2, 0.0);
+    ctrl.step(&x, &r, 1e-3).unwrap();
+    // A checkpoint restore: the parameters and counters, the strengths by evaluating at the last inputs (which
+    // computes u with the adapted parameters), then the last step's observables.
+    let mut twin = controller(2, false, Projection::Componentwise, 1.0);
+    twin.set_parameters(ctrl.parameters().clone()).unwrap();
+    twin.set_counters(ctrl.counters());
+    twin.evaluate(&x, &r).unwrap();
+    assert_ne!(twin.control(), ctrl.control());
+    let (u, sigma): (Vec<f64>, Vec<f64>) = (
+        ctrl.control().iter().copied().collect(),
+        ctrl.sigma().iter().copied().collect(),
+    );
+    let before = snapshot(&twin);
+    for (bad_u, bad_sigma, bad_v) in [
+        (&u[..1], &sigma[..], 0.0),
+        (&u[..], &sigma[..1], 0.0),
+        (&[f64::NAN, 0.0][..], &sigma[..], 0.0),
+        (&u[..], &[0.0, f64::INFINITY][..], 0.0),
+        (&u[..], &sigma[..], f64::NAN),
+        (&u[..], &sigma[..], -1.0),
+    ] {
+        assert!(twin.restore_observables(bad_u, bad_sigma, bad_v).is_err());
+        assert_eq!(snapshot(&twin), before);
+    }
+    twin.restore_observables(&u, &sigma, ctrl.lyapunov()).unwrap();
+    assert_eq!(snapshot(&twin), snapshot(&ctrl));
+    let (a, b) = (ctrl.missing_step(Hold::Last), twin.missing_step(Hold::Last));
+    assert_eq!((a.u, a.sigma, a.lyapunov), (b.u, b.sigma, b.lyapunov));
+    let (a, b) = (
+        ctrl.step(&x, &r, 1e-3).unwrap().u.clone(),
+        twin.step(&x, &r, 1e-3).unwrap().u.clone(),
+    );
+    assert_eq!(a, b);
+    assert_eq!(ctrl.parameters(), twin.parameters());
+}
+
+#[test]
 fn input_limits_limit_u_and_pause_the_saturated_channel() {
     let r = reference(2, 0.0);
     let x = DMatrix::from_column_slice(2, 2, &[0.9, -0.4, -0.2, 0.1]);
