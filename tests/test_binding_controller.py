@@ -391,7 +391,9 @@ def test_defaults_and_accessors(rng: np.random.Generator) -> None:
     assert not result.adapted and c.counters()["steps"] == 1
     c.freeze(False)
     c.reset_counters()
-    assert c.counters() == dict(steps=0, adaptations=0, deadzone=0, supervisor_interventions=0, projections=0)
+    assert c.counters() == dict(
+        steps=0, adaptations=0, deadzone=0, supervisor_interventions=0, projections=0, saturated=0, missing=0
+    )
     with pytest.raises(IndexError):
         c.strengths(2)
     assert "StepResult(u=array(" in repr(result)
@@ -425,6 +427,75 @@ def test_pickling_resumes_bit_exactly(rng: np.random.Generator, clone: str) -> N
     assert twin.counters() == c.counters() and c.counters()["adaptations"] > 0
     c.freeze(True)
     assert pickle.loads(pickle.dumps(c)).frozen
+
+
+def outcome(c: nf.Controller, result: nf.StepResult) -> tuple[Any, ...]:
+    """A step's u, sigma and V with what the controller reads after it: counters, parameters, strengths."""
+    p = c.parameters
+    return (
+        result.u, result.sigma, np.array(result.lyapunov), np.array(list(c.counters().values())),
+        p.theta_c, p.theta_a, p.omega, *(c.strengths(i) for i in range(c.subsystems)),
+    )
+
+
+def assert_same(a: tuple[Any, ...], b: tuple[Any, ...]) -> None:
+    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
+@pytest.mark.parametrize("clone", CLONES)
+@pytest.mark.parametrize("last", ["adapting", "limited", "held"])
+def test_pickling_resumes_held_and_limited_steps_bit_exactly(rng: np.random.Generator, clone: str, last: str) -> None:
+    """After an adapting step (which computes u before adapting), a step at its limits or a held dropout, the copy
+    holds the original's control and reports its sigma and V, then steps as it does."""
+    c = make_case(rng, 2, 2, symmetric=False).controller
+    states = rng.uniform(-1.0, 1.0, size=(40, 4))
+    refs = rng.uniform(-0.5, 0.5, size=(40, 2, 3))
+    missing = np.full(4, np.nan)
+    for k in range(10):
+        c.step(states[k], refs[k], 1e-2)
+    u = c.evaluate(states[10], refs[10])
+    limits = np.abs(u) / 2
+    if last == "adapting":
+        assert c.step(states[10], refs[10], 1e-2).adapted
+    elif last == "limited":
+        assert c.step(states[10], refs[10], 1e-2, input_limits=limits).saturated == 2
+    else:
+        c.step(states[10], refs[10], 1e-2)
+        assert not c.step(missing, refs[10], 1e-2, on_missing="last").measured
+    twin = CLONES[clone](c)
+    assert twin.counters() == c.counters() and set(c.counters()) >= {"saturated", "missing"}
+    assert c.counters()["saturated"] == (last == "limited") and c.counters()["missing"] == (last == "held")
+    calls: list[tuple[Any, dict[str, Any]]] = [
+        ((missing, refs[11], 1e-2), {"on_missing": "last"}),
+        ((missing, refs[11], 1e-2), {"on_missing": "last", "input_limits": limits}),
+        ((states[12], refs[12], 1e-2), {"on_missing": "last"}),
+        ((states[13], refs[13], 1e-2), {"input_limits": limits, "saturation": "pause_all"}),
+        ((missing, refs[14], 1e-2), {"on_missing": "last"}),
+        ((states[15], refs[15], 1e-2), {"input_limits": limits}),
+        ((missing, refs[16], 1e-2), {"on_missing": "zero"}),
+        *[((states[k], refs[k], 1e-2), {}) for k in range(17, 40)],
+    ]
+    for args, options in calls:
+        assert_same(outcome(c, c.step(*args, **options)), outcome(twin, twin.step(*args, **options)))
+    assert c.counters()["saturated"] >= 2 and c.counters()["missing"] >= 4
+
+
+def test_an_old_state_without_the_last_step_still_loads(rng: np.random.Generator) -> None:
+    """A state saved before u, sigma, V and the counters saturated and missing were saved restores as it did: those
+    counters as 0, the control as evaluated at the saved inputs."""
+    c = make_case(rng, 2, 2, symmetric=True).controller
+    x, ref = sample(rng, 2, 2)
+    c.step(x, ref, 1e-2, input_limits=np.full(2, 1e-3))
+    c.step(np.full(4, np.nan), ref, 1e-2, on_missing="last")
+    state = c.__getstate__()
+    old = {key: value for key, value in state.items() if key not in ("u", "sigma", "lyapunov")}
+    old["counters"] = {key: value for key, value in state["counters"].items() if key not in ("saturated", "missing")}
+    twin = copy.deepcopy(c)
+    twin.__setstate__(old)
+    assert twin.counters() == {**c.counters(), "saturated": 0, "missing": 0}
+    assert twin.parameters == c.parameters and np.array_equal(twin.strengths(0), c.strengths(0))
+    assert np.array_equal(twin.step(np.full(4, np.nan), ref, 1e-2, on_missing="last").u, c.evaluate(x, ref))
+    assert np.array_equal(twin.step(x, ref, 1e-2).u, c.step(x, ref, 1e-2).u)
 
 
 def test_general_supervisor_and_radial_projection_round_trip() -> None:
@@ -593,11 +664,22 @@ def test_setstate_is_all_or_nothing(rng: np.random.Generator) -> None:
         ({"x": [0.0, 0.0, 0.0]}, nf.DimensionError),
         ({"reference": [[np.nan] * 3] * 2}, nf.NonFiniteError),
         ({"extra": 1}, nf.DesignError),
+        ({"counters": {**good["counters"], "extra": 1}}, nf.DesignError),
+        ({"counters": {**good["counters"], "missing": -1}}, nf.DesignError),
+        ({"u": [0.0]}, nf.DimensionError),
+        ({"sigma": [0.0, np.inf]}, nf.NonFiniteError),
+        ({"lyapunov": -1.0}, nf.DesignError),
+        ({"lyapunov": np.nan}, nf.NonFiniteError),
+        ({"lyapunov": "1"}, TypeError),
         ({"parameters": blocks(good["parameters"])}, TypeError),
     ]:
         with pytest.raises(error):
             c.__setstate__({**good, **change})
         assert_unchanged(c, before)
+    partial = {key: value for key, value in good.items() if key != "sigma"}
+    with pytest.raises(nf.DesignError, match="`state`"):
+        c.__setstate__(partial)
+    assert_unchanged(c, before)
     c.__setstate__(good)
     assert c.parameters == other.parameters and c.counters() == other.counters()
     assert np.array_equal(c.strengths(1), other.strengths(1))

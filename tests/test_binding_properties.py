@@ -161,20 +161,22 @@ class ControllerMachine(RuleBasedStateMachine):
     def p(self) -> int:
         return self.design.order
 
-    def attempt(self, call: str, *args: Any) -> Any:
+    def attempt(self, call: str, *args: Any, **options: Any) -> Any:
         """Calls `call` on the controller; on success on the twin as well, with equal results; on failure the
         error must be one of the documented ones, naming something, and nothing may have changed."""
         before = state_of(self.controller)
         try:
-            result = getattr(self.controller, call)(*args)
+            result = getattr(self.controller, call)(*args, **options)
         except (nf.NeuroFuzzyError, TypeError, IndexError) as error:
             if not isinstance(error, nf.SingularError):  # a property of the state, not of one argument
                 assert "`" in str(error), f"{call}: {error} names no argument"
             assert state_of(self.controller) == before == state_of(self.twin)
             return None
-        twin_result = getattr(self.twin, call)(*args)
+        twin_result = getattr(self.twin, call)(*args, **options)
         if isinstance(result, nf.StepResult):
             assert result.u.tobytes() == twin_result.u.tobytes()
+            assert result.sigma.tobytes() == twin_result.sigma.tobytes()
+            assert np.float64(result.lyapunov).tobytes() == np.float64(twin_result.lyapunov).tobytes()
             assert np.all(np.isfinite(result.u)) and np.all(np.isfinite(result.sigma))
             assert math.isfinite(result.lyapunov) and result.lyapunov >= 0.0
             self.check_box()
@@ -195,6 +197,23 @@ class ControllerMachine(RuleBasedStateMachine):
         x = data.draw(vector(self.n * self.p))
         reference = np.array(data.draw(vector(self.n * (self.p + 1), 10.0))).reshape(self.n, self.p + 1)
         self.attempt("step", np.array(x), reference, dt)
+
+    @precondition(lambda self: self.ready)
+    @rule(data=st.data(), dt=st.floats(1e-4, 0.05), hold=st.sampled_from(["last", "zero"]), limited=st.booleans())
+    def held_step(self, data: st.DataObject, dt: float, hold: str, limited: bool) -> None:
+        """A dropout: the control is held (within limits, if any), so a restored controller must hold the same."""
+        x = np.full(self.n * self.p, math.nan)
+        reference = np.zeros((self.n, self.p + 1))
+        limits = {"input_limits": np.array(data.draw(vector(self.n, 10.0))) ** 2 + 1e-3} if limited else {}
+        self.attempt("step", x, reference, dt, **limits, on_missing=hold)
+
+    @precondition(lambda self: self.ready)
+    @rule(data=st.data(), dt=st.floats(1e-4, 0.05), saturation=st.sampled_from(["regressor", "pause_channel", "pause_all"]))
+    def limited_step(self, data: st.DataObject, dt: float, saturation: str) -> None:
+        x = data.draw(vector(self.n * self.p))
+        reference = np.array(data.draw(vector(self.n * (self.p + 1), 10.0))).reshape(self.n, self.p + 1)
+        limits = np.array(data.draw(vector(self.n, 10.0))) ** 2 + 1e-3
+        self.attempt("step", np.array(x), reference, dt, input_limits=limits, saturation=saturation)
 
     @precondition(lambda self: self.ready)
     @rule(data=st.data(), kind=st.sampled_from(["nan-x", "short-x", "dt", "bool-dt", "inf-reference", "text"]))

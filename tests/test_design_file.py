@@ -93,6 +93,13 @@ def test_the_frozen_flag_and_the_counters_are_kept(tmp_path: Path) -> None:
     nf.save_controller(controller, tmp_path / "c.toml")
     again = nf.load_controller(tmp_path / "c.toml")
     assert again.frozen and again.counters() == controller.counters() == {**again.counters(), "steps": 10}
+    assert "saturated" not in (tmp_path / "c.toml").read_text()  # written only when counted, as before
+    x, reference = plant.initial_state(), np.zeros((1, 3))
+    controller.step(x, reference, 1e-3, input_limits=[1e-6])
+    controller.step(np.full_like(x, np.nan), reference, 1e-3, on_missing="last")
+    nf.save_controller(controller, tmp_path / "c.toml")
+    again = nf.load_controller(tmp_path / "c.toml")
+    assert again.counters() == controller.counters() and again.counters()["saturated"] == again.counters()["missing"] == 1
 
 
 def test_a_design_file_has_no_learned_parameters_and_loads_at_the_initial_ones(tmp_path: Path) -> None:

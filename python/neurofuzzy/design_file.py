@@ -49,7 +49,8 @@ parameters bit for bit, and a controller trained in simulation resumes exactly w
 
     [state]                                  # controller files only
     frozen = false
-    counters = { steps = 0, adaptations = 0, deadzone = 0, supervisor_interventions = 0, projections = 0 }
+    counters = { steps = 0, adaptations = 0, deadzone = 0, supervisor_interventions = 0, projections = 0, ... }
+    # ... = saturated = 0, missing = 0 (each may be absent, read as 0)
 
 Label kinds: ``lr`` (``centre``, ``left``, ``right``, ``shape``), ``gaussian`` (``centre``, ``width``),
 ``sigmoid_falling`` and ``sigmoid_rising`` (``centre``, ``slope``). Shape kinds: ``type_i``, ``type_ii``,
@@ -98,7 +99,10 @@ FORMAT = "neurofuzzy-design"
 #: The version this module writes and reads.
 VERSION = 1
 #: The controller's running totals, as :meth:`Controller.counters` names them.
-COUNTERS = ("steps", "adaptations", "deadzone", "supervisor_interventions", "projections")
+COUNTERS = ("steps", "adaptations", "deadzone", "supervisor_interventions", "projections", "saturated", "missing")
+
+#: The counters a file written before they were counted lacks (read as 0).
+_NEWER_COUNTERS = ("saturated", "missing")
 
 PathLike = Union[str, "os.PathLike[str]"]
 Data = dict[str, Any]
@@ -181,7 +185,12 @@ def controller_data(controller: Controller) -> Data:
     """
     data = design_data(controller)
     data["parameters"] = {key: _list(value) for key, value in parameters_data(controller).items()}
-    data["state"] = {"frozen": controller.frozen, "counters": dict(controller.counters())}
+    counters = dict(controller.counters())
+    if not any(counters[name] for name in _NEWER_COUNTERS):
+        # As the Rust writer: the counters of the step options only when they counted something, so that files of
+        # controllers that never used them stay as they were.
+        counters = {name: value for name, value in counters.items() if name not in _NEWER_COUNTERS}
+    data["state"] = {"frozen": controller.frozen, "counters": counters}
     return data
 
 
@@ -391,7 +400,7 @@ def _check(document: Any, controller: bool) -> Data:
         fields["parameters"] = _table({"theta_c": _array([n, None]), "theta_a": _array([n, None]),
                                        "omega": _array([n, n, None])})
         fields["state"] = _table(
-            {"frozen": _boolean, "counters": _table({name: _integer for name in COUNTERS})}
+            {"frozen": _boolean, "counters": _table({name: _integer for name in COUNTERS}, _NEWER_COUNTERS)}
         )
     data: Data = _table(fields)(document, "")
     bases = len(data["rule_base"])

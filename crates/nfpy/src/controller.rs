@@ -735,8 +735,9 @@ impl Controller {
     /// Returns
     /// -------
     /// dict
-    ///     ``steps``, ``adaptations``, ``deadzone`` (steps inside it), ``supervisor_interventions`` and
-    ///     ``projections`` (components projected, summed over steps), all int.
+    ///     ``steps``, ``adaptations``, ``deadzone`` (steps inside it), ``supervisor_interventions``,
+    ///     ``projections`` (components projected, summed over steps), ``saturated`` (steps with an input at its
+    ///     limit) and ``missing`` (steps that held the control on a missing measurement), all int.
     fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = self.lock(py).core.counters();
         let dict = PyDict::new(py);
@@ -805,8 +806,9 @@ impl Controller {
         Ok(PyArray1::from_vec(py, out))
     }
 
-    /// The learned state: ``parameters``, ``counters``, ``frozen`` and the inputs ``x`` and ``reference`` of
-    /// the last successful call (``None`` before the first), whose firing strengths the controller holds.
+    /// The learned state: ``parameters``, ``counters``, ``frozen``, the inputs ``x`` and ``reference`` of
+    /// the last successful call (``None`` before the first), whose firing strengths the controller holds, and
+    /// the last step's ``u`` (the control a held step returns), ``sigma`` and ``lyapunov``.
     fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let guard = self.lock(py);
         let state = PyDict::new(py);
@@ -828,34 +830,60 @@ impl Controller {
             state.set_item("x", py.None())?;
             state.set_item("reference", py.None())?;
         }
+        state.set_item("u", guard.core.control().as_slice().to_vec())?;
+        state.set_item("sigma", guard.core.sigma().as_slice().to_vec())?;
+        state.set_item("lyapunov", guard.core.lyapunov())?;
         Ok(state)
     }
 
     /// Restores what :meth:`__getstate__` saved, bit for bit, or nothing at all.
     ///
+    /// A state saved before ``u``, ``sigma``, ``lyapunov`` and the counters ``saturated`` and ``missing`` were
+    /// saved restores without them: the counters as 0, the control as evaluated at the saved inputs.
+    ///
     /// Raises
     /// ------
     /// DesignError
-    ///     If a key is missing or unknown, or a counter is not a non-negative int.
+    ///     If a key is missing or unknown, a counter is not a non-negative int, only some of ``u``, ``sigma``
+    ///     and ``lyapunov`` are given, or ``lyapunov < 0``.
     /// DimensionError, NonFiniteError
-    ///     If the parameters or inputs do not fit the design.
+    ///     If the parameters, inputs or last step's values do not fit the design.
     fn __setstate__(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        let keys = Keys::new(state, "state.", &["parameters", "counters", "frozen", "x", "reference"])?;
+        let keys = Keys::with_optional(
+            state,
+            "state.",
+            &["parameters", "counters", "frozen", "x", "reference"],
+            &OBSERVABLES,
+        )?;
         let parameters = instance::<Parameters>(&keys.get("parameters")?, "state.parameters")?;
         let names = COUNTERS.map(|(key, _)| key);
-        let counts = Keys::new(&keys.get("counters")?, "state.counters.", &names)?;
-        let mut values = [0_u64; 5];
+        let (older, newer) = names.split_at(names.len() - NEWER_COUNTERS);
+        let counts = Keys::with_optional(&keys.get("counters")?, "state.counters.", older, newer)?;
+        let mut values = [0_u64; 7];
         for (value, key) in values.iter_mut().zip(names) {
-            *value = convert::integer(&counts.get(key)?, &format!("state.counters.{key}"), 0, usize::MAX)? as u64;
+            if counts.has(key) {
+                *value = convert::integer(&counts.get(key)?, &format!("state.counters.{key}"), 0, usize::MAX)? as u64;
+            }
         }
+        let [
+            steps,
+            adaptations,
+            deadzone,
+            supervisor_interventions,
+            projections,
+            saturated,
+            missing,
+        ] = values;
         let counters = Counters {
-            steps: values[0],
-            adaptations: values[1],
-            deadzone: values[2],
-            supervisor_interventions: values[3],
-            projections: values[4],
-            ..Counters::default()
+            steps,
+            adaptations,
+            deadzone,
+            supervisor_interventions,
+            projections,
+            saturated,
+            missing,
         };
+        let observables = self.observables(&keys)?;
         let frozen = flag(&keys.get("frozen")?, "state.frozen")?;
         let (x, reference) = (keys.get("x")?, keys.get("reference")?);
         let inputs = !x.is_none();
@@ -872,8 +900,12 @@ impl Controller {
         inner.core.freeze(frozen);
         if inputs {
             // The firing strengths depend on x alone: evaluating at the saved inputs restores them exactly. The
-            // control it computes is not part of the state.
+            // control it computes is replaced by the saved one.
             let _ = inner.evaluate();
+        }
+        if let Some((u, sigma, lyapunov)) = observables {
+            // Checked above: this cannot fail.
+            from_core_named(inner.core.restore_observables(&u, &sigma, lyapunov), "state")?;
         }
         Ok(())
     }
@@ -906,15 +938,23 @@ impl Controller {
 type Counter = fn(&Counters) -> u64;
 
 /// The counters by name, in the order of [`Counters`].
-const COUNTERS: [(&str, Counter); 5] = [
+const COUNTERS: [(&str, Counter); 7] = [
     ("steps", |c| c.steps),
     ("adaptations", |c| c.adaptations),
     ("deadzone", |c| c.deadzone),
     ("supervisor_interventions", |c| c.supervisor_interventions),
     ("projections", |c| c.projections),
+    ("saturated", |c| c.saturated),
+    ("missing", |c| c.missing),
 ];
 
-fn counter_items(c: &Counters) -> [(&'static str, u64); 5] {
+/// The counters a state saved before `saturated` and `missing` were counted lacks (they restore as 0).
+const NEWER_COUNTERS: usize = 2;
+
+/// The last step's observables in a state; a state saved before they were saved lacks all three.
+const OBSERVABLES: [&str; 3] = ["u", "sigma", "lyapunov"];
+
+fn counter_items(c: &Counters) -> [(&'static str, u64); 7] {
     COUNTERS.map(|(key, get)| (key, get(c)))
 }
 
@@ -953,6 +993,35 @@ impl Controller {
             inner.step(dt, options)
         };
         from_core(outcome)
+    }
+
+    /// The last step's `u`, σ and V of a state, checked (all three or none).
+    #[allow(clippy::type_complexity)]
+    fn observables(&self, keys: &Keys<'_>) -> PyResult<Option<(Vec<f64>, Vec<f64>, f64)>> {
+        let given = OBSERVABLES.iter().filter(|key| keys.has(key)).count();
+        if given == 0 {
+            return Ok(None);
+        }
+        if given < OBSERVABLES.len() {
+            return Err(error::design(format!(
+                "`state` must have all of {OBSERVABLES:?} or none of them"
+            )));
+        }
+        let n = self.subsystems();
+        let read = |key: &str| -> PyResult<Vec<f64>> {
+            let name = format!("state.{key}");
+            let mut out = vec![0.0; n];
+            read_into(&keys.get(key)?, &name, |s| s == [n], || format!("({n},)"), &mut out)?;
+            convert::finite(&name, &out)?;
+            Ok(out)
+        };
+        let (u, sigma) = (read("u")?, read("sigma")?);
+        let lyapunov = real(&keys.get("lyapunov")?, "state.lyapunov")?;
+        convert::finite("state.lyapunov", &[lyapunov])?;
+        if lyapunov < 0.0 {
+            return Err(error::design(format!("`state.lyapunov` = {lyapunov:?} must be >= 0")));
+        }
+        Ok(Some((u, sigma, lyapunov)))
     }
 
     /// A subsystem index argument.

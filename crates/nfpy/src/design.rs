@@ -735,6 +735,17 @@ pub(crate) struct Keys<'py> {
 impl<'py> Keys<'py> {
     /// Checks that `x` is a dict with exactly the keys `allowed` (the prefix names the table in messages).
     pub(crate) fn new(x: &Bound<'py, PyAny>, prefix: &str, allowed: &[&str]) -> PyResult<Self> {
+        Self::with_optional(x, prefix, allowed, &[])
+    }
+
+    /// As [`Keys::new`], with the keys `optional` allowed too but not required.
+    pub(crate) fn with_optional(
+        x: &Bound<'py, PyAny>,
+        prefix: &str,
+        required: &[&str],
+        optional: &[&str],
+    ) -> PyResult<Self> {
+        let allowed: Vec<&str> = required.iter().chain(optional).copied().collect();
         let table = if prefix.is_empty() {
             "the design"
         } else {
@@ -754,7 +765,7 @@ impl<'py> Keys<'py> {
                 )));
             }
         }
-        for key in allowed {
+        for key in required {
             if !map.contains(key)? {
                 return Err(error::design(format!("`{prefix}{key}` is missing")));
             }
@@ -775,7 +786,7 @@ impl<'py> Keys<'py> {
     }
 
     /// Whether `key` is present.
-    fn has(&self, key: &str) -> bool {
+    pub(crate) fn has(&self, key: &str) -> bool {
         self.map.contains(key).unwrap_or(false)
     }
 
