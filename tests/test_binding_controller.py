@@ -462,6 +462,7 @@ def test_pickling_resumes_held_and_limited_steps_bit_exactly(rng: np.random.Gene
     else:
         c.step(states[10], refs[10], 1e-2)
         assert not c.step(missing, refs[10], 1e-2, on_missing="last").measured
+    c.cascade(states[39], refs[39])  # an inspection changes nothing a copy restores
     twin = CLONES[clone](c)
     assert twin.counters() == c.counters() and set(c.counters()) >= {"saturated", "missing"}
     assert c.counters()["saturated"] == (last == "limited") and c.counters()["missing"] == (last == "held")

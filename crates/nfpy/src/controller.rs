@@ -641,8 +641,9 @@ impl Controller {
         let mut guard = self.lock(py);
         let inner = &mut *guard;
         inner.load(x, reference)?;
+        // The firing strengths stay those of the last step (nfcore's cascade changes nothing a caller reads), so
+        // the saved inputs stay its inputs.
         let cascade = from_core(inner.core.cascade(&inner.x, &inner.reference))?;
-        inner.succeeded();
         let n = cascade.u.len();
         let dict = PyDict::new(py);
         let square = |m: &DMatrix<f64>| to_array(py, &[n, n], m.transpose().as_slice().to_vec());
