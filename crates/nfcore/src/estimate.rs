@@ -49,14 +49,8 @@ pub(crate) fn layer_dots<'a, T: Real + 'a, M: Dim>(
         let mut values = [T::zero(); 4];
         match group {
             1 => values[0] = dot::<T, M>(c(0), a),
-            2 => {
-                let [v0, v1] = dots::<T, M, 2>([c(0), c(1)], a);
-                values[..2].copy_from_slice(&[v0, v1]);
-            }
-            3 => {
-                let [v0, v1, v2] = dots::<T, M, 3>([c(0), c(1), c(2)], a);
-                values[..3].copy_from_slice(&[v0, v1, v2]);
-            }
+            2 => values[..2].copy_from_slice(&dots::<T, M, 2>([c(0), c(1)], a)),
+            3 => values[..3].copy_from_slice(&dots::<T, M, 3>([c(0), c(1), c(2)], a)),
             _ => values = dots::<T, M, 4>([c(0), c(1), c(2), c(3)], a),
         }
         for (k, &value) in values.iter().take(group).enumerate() {
@@ -86,8 +80,7 @@ pub(crate) fn g_hat_from<T: Real>(credit_dot: T, diagonal: bool) -> T {
 /// Ĝ_ij = ω_ij · a_i + δ_ij, (27) on the diagonal and (30) off it.
 #[inline(always)]
 pub(crate) fn g_hat_entry<T: Real, M: Dim>(omega_ij: &[T], a: &[T], diagonal: bool) -> T {
-    let g = dot::<T, M>(omega_ij, a);
-    if diagonal { g + T::one() } else { g }
+    g_hat_from(dot::<T, M>(omega_ij, a), diagonal)
 }
 
 /// The regressor w_i of (34), block by block: the sign of the θc block, multiplied into its gain.

@@ -171,8 +171,6 @@ struct Inner {
     last_x: DMatrix<f64>,
     last_reference_rows: Vec<f64>,
     has_last: bool,
-    /// The adaptation errors of the last step.
-    sigma: Vec<f64>,
     /// The input limits of the next call, if it has any.
     limits: DVector<f64>,
 }
@@ -268,7 +266,6 @@ impl Inner {
             last_x: DMatrix::zeros(p, n),
             last_reference_rows: vec![0.0; n * (p + 1)],
             has_last: false,
-            sigma: vec![0.0; n],
             limits: DVector::zeros(n),
         }
     }
@@ -322,7 +319,6 @@ impl Inner {
             on_missing: options.on_missing,
         };
         let report = self.core.step_with(&self.x, &self.reference, dt, &step_options)?;
-        self.sigma.copy_from_slice(report.sigma.as_slice());
         let summary = Summary {
             in_deadzone: report.in_deadzone,
             adapted: report.adapted,
@@ -476,7 +472,7 @@ impl Controller {
         let summary = self.run_step(py, inner, x, reference, dt, input_limits, options)?;
         Ok(StepResult {
             u: PyArray1::from_slice(py, inner.core.control().as_slice()).unbind(),
-            sigma: PyArray1::from_slice(py, &inner.sigma).unbind(),
+            sigma: PyArray1::from_slice(py, inner.core.sigma().as_slice()).unbind(),
             in_deadzone: summary.in_deadzone,
             adapted: summary.adapted,
             projected: summary.projected,
