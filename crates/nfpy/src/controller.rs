@@ -11,6 +11,7 @@ use nalgebra::{DMatrix, DVector, Dyn};
 use nfcore::{Counters, Hold, Reference, Saturation, StepOptions};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{self, choice, flag, instance, read_into, real, to_array};
@@ -64,29 +65,108 @@ const DETACH_MIN_WORK: usize = 32;
 /// >>> result = Controller(d).step(np.zeros(2), np.zeros((1, 3)), 1e-3)
 /// >>> result.u.tolist(), result.adapted
 /// ([0.0], False)
-#[pyclass(module = "neurofuzzy", frozen, get_all)]
+#[pyclass(module = "neurofuzzy", frozen)]
 pub struct StepResult {
-    u: Py<PyArray1<f64>>,
-    sigma: Py<PyArray1<f64>>,
+    /// `u` and σ as computed; their arrays are made when first read (most loops read only `u`, many nothing).
+    outputs: Outputs,
+    u: PyOnceLock<Py<PyArray1<f64>>>,
+    sigma: PyOnceLock<Py<PyArray1<f64>>>,
+    #[pyo3(get)]
     in_deadzone: bool,
+    #[pyo3(get)]
     adapted: bool,
+    #[pyo3(get)]
     projected: usize,
+    #[pyo3(get)]
     supervisor_raised: usize,
+    #[pyo3(get)]
     coupling_scale: f64,
+    #[pyo3(get)]
     supervised: bool,
+    #[pyo3(get)]
     lyapunov: f64,
+    #[pyo3(get)]
     saturated: usize,
+    #[pyo3(get)]
     measured: bool,
+}
+
+/// Subsystems whose `u` and σ a [`StepResult`] holds without allocating.
+const INLINE: usize = 4;
+
+/// The `u` and σ of a step, `u` first.
+enum Outputs {
+    Inline { n: usize, values: [f64; 2 * INLINE] },
+    Heap(Vec<f64>),
+}
+
+impl Outputs {
+    fn new(u: &[f64], sigma: &[f64]) -> Self {
+        let n = u.len();
+        if n <= INLINE && sigma.len() == n {
+            let mut values = [0.0; 2 * INLINE];
+            values.iter_mut().zip(u.iter().chain(sigma)).for_each(|(v, &x)| *v = x);
+            Self::Inline { n, values }
+        } else {
+            Self::Heap(u.iter().chain(sigma).copied().collect())
+        }
+    }
+
+    /// `(u, σ)`.
+    fn split(&self) -> (&[f64], &[f64]) {
+        match self {
+            Self::Inline { n, values } => {
+                let (u, rest) = values.split_at(*n);
+                (u, rest.get(..*n).unwrap_or(&[]))
+            }
+            Self::Heap(values) => values.split_at(values.len() / 2),
+        }
+    }
+}
+
+impl StepResult {
+    fn new(u: &[f64], sigma: &[f64], summary: &Summary) -> Self {
+        Self {
+            outputs: Outputs::new(u, sigma),
+            u: PyOnceLock::new(),
+            sigma: PyOnceLock::new(),
+            in_deadzone: summary.in_deadzone,
+            adapted: summary.adapted,
+            projected: summary.projected,
+            supervisor_raised: summary.supervisor_raised,
+            coupling_scale: summary.coupling_scale,
+            supervised: summary.supervised,
+            lyapunov: summary.lyapunov,
+            saturated: summary.saturated,
+            measured: summary.measured,
+        }
+    }
 }
 
 #[pymethods]
 impl StepResult {
+    /// The control of (32), shape ``(n,)``: the same array at every read.
+    #[getter]
+    fn u(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.u
+            .get_or_init(py, || PyArray1::from_slice(py, self.outputs.split().0).unbind())
+            .clone_ref(py)
+    }
+
+    /// The adaptation errors, shape ``(n,)``: the same array at every read.
+    #[getter]
+    fn sigma(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.sigma
+            .get_or_init(py, || PyArray1::from_slice(py, self.outputs.split().1).unbind())
+            .clone_ref(py)
+    }
+
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "StepResult(u={}, sigma={}, in_deadzone={}, adapted={}, projected={}, supervisor_raised={}, \
              coupling_scale={:?}, supervised={}, lyapunov={:?}, saturated={}, measured={})",
-            self.u.bind(py).repr()?,
-            self.sigma.bind(py).repr()?,
+            self.u(py).bind(py).repr()?,
+            self.sigma(py).bind(py).repr()?,
             py_bool(self.in_deadzone),
             py_bool(self.adapted),
             self.projected,
@@ -470,19 +550,11 @@ impl Controller {
         let mut guard = self.lock(py);
         let inner = &mut *guard;
         let summary = self.run_step(py, inner, x, reference, dt, input_limits, options)?;
-        Ok(StepResult {
-            u: PyArray1::from_slice(py, inner.core.control().as_slice()).unbind(),
-            sigma: PyArray1::from_slice(py, inner.core.sigma().as_slice()).unbind(),
-            in_deadzone: summary.in_deadzone,
-            adapted: summary.adapted,
-            projected: summary.projected,
-            supervisor_raised: summary.supervisor_raised,
-            coupling_scale: summary.coupling_scale,
-            supervised: summary.supervised,
-            lyapunov: summary.lyapunov,
-            saturated: summary.saturated,
-            measured: summary.measured,
-        })
+        Ok(StepResult::new(
+            inner.core.control().as_slice(),
+            inner.core.sigma().as_slice(),
+            &summary,
+        ))
     }
 
     /// One control step, as :meth:`step`, writing ``u`` into ``out`` instead of returning a :class:`StepResult`:

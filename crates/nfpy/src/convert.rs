@@ -2,7 +2,7 @@
 
 use numpy::ndarray::{ArrayD, ArrayViewD, IxDyn};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyUntypedArray,
+    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
     PyUntypedArrayMethods, get_array_module,
 };
 use pyo3::buffer::PyBuffer;
@@ -206,9 +206,10 @@ pub(crate) fn finite(name: &str, values: &[f64]) -> PyResult<()> {
 /// Copies an array-like of float64 values into `out` in C (row-major) order, after checking its shape.
 ///
 /// `accept` decides whether a shape is allowed; a shape holding other than `out.len()` entries is refused anyway.
-/// `needed` describes the allowed shapes for the error message (called only on error). A C-contiguous `float64` ndarray is read through a
-/// read-only view without any conversion (the fast path of the control step); anything else goes through
-/// [`as_array`].
+/// `needed` describes the allowed shapes for the error message (called only on error). An aligned C-contiguous
+/// `float64` ndarray is copied straight from its memory (the fast path of the control step: no buffer-protocol
+/// request, whose format string NumPy builds at every call); any other ndarray of float64 goes through the
+/// buffer protocol's C-order copy, and anything else through [`as_array`].
 pub(crate) fn read_into(
     x: &Bound<'_, PyAny>,
     name: &str,
@@ -216,14 +217,20 @@ pub(crate) fn read_into(
     needed: impl Fn() -> String,
     out: &mut [f64],
 ) -> PyResult<()> {
-    if x.cast::<PyArrayDyn<f64>>().is_ok()
-        && let Ok(buffer) = PyBuffer::<f64>::get(x)
-    {
-        let shape = buffer.shape();
-        if !accept(shape) || buffer.item_count() != out.len() {
+    if let Ok(array) = x.cast::<PyArrayDyn<f64>>() {
+        let shape = array.shape();
+        if !accept(shape) || array.len() != out.len() {
             return Err(error::dimension(name, shape, &needed()));
         }
-        return buffer.copy_to_slice(x.py(), out);
+        if array.is_c_contiguous()
+            && let Ok(values) = array.to_vec()
+        {
+            out.copy_from_slice(&values);
+            return Ok(());
+        }
+        if let Ok(buffer) = PyBuffer::<f64>::get(x) {
+            return buffer.copy_to_slice(x.py(), out);
+        }
     }
     let array = as_array(x, name)?;
     copy_checked(array.as_array(), name, &accept, &needed, out)
