@@ -13,6 +13,7 @@ from neurofuzzy.rules import RuleTable
 __all__ = [
     "__version__",
     "_DEFAULTS",
+    "_FIXED_SHAPES",
     "Shape",
     "LrSet",
     "Membership",
@@ -43,6 +44,8 @@ __all__ = [
 __version__: str
 # The design defaults of the Rust core by name; read them as ``neurofuzzy.defaults``.
 _DEFAULTS: dict[str, Union[float, bool]]
+# The shapes ``(n, p, K, L, M)`` a Controller runs at fixed sizes (the others at runtime sizes), for the tests.
+_FIXED_SHAPES: list[tuple[int, int, int, int, int]]
 
 _Label = Union[Membership, LrSet]
 _Array = NDArray[np.float64]
@@ -328,6 +331,10 @@ class Controller:
     """The adaptive neuro-fuzzy decoupling controller: the control law (32) with the deadzone adaptation (34)."""
 
     def __new__(cls, design: Design, parameters: Optional[Parameters] = None) -> Controller: ...
+    @property
+    def _fixed_sizes(self) -> bool: ...
+    @staticmethod
+    def _runtime_sized(design: Design, parameters: Optional[Parameters] = None) -> Controller: ...
     @property
     def design(self) -> Design: ...
     @property

@@ -1,5 +1,6 @@
-//! The adaptive controller, mirroring `nfcore::controller` with runtime (`Dyn`) sizes: built from a [`Design`]
-//! and [`Parameters`], stepped through preallocated buffers.
+//! The adaptive controller, mirroring `nfcore::controller`: built from a [`Design`] and [`Parameters`], stepped
+//! through preallocated buffers; at fixed sizes for the common shapes and runtime sizes otherwise
+//! ([`crate::sized`]).
 //!
 //! One controller may be shared by Python threads: a mutex serialises its calls, and a thread waiting for it
 //! waits without the GIL. A large controller's step runs without the GIL, so controllers in different threads
@@ -8,7 +9,7 @@
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use nalgebra::{DMatrix, DVector, Dyn};
-use nfcore::{Counters, Hold, Reference, Saturation, StepOptions};
+use nfcore::{Counters, Hold, Reference, Saturation};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -19,7 +20,7 @@ use crate::design::{Design, Keys};
 use crate::error::{self, from_core, from_core_named};
 use crate::parameters::Parameters;
 
-pub(crate) type CoreController = nfcore::Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
+use crate::sized::{self, Core, DynDesign, DynParameters, Summary};
 
 /// Rules × subsystems from which a step releases the GIL. Handing it over and back costs about 50 ns a call
 /// (measured from Python: the pendulum's frozen step 771 → 824 ns); below this the step is too short to gain.
@@ -240,7 +241,7 @@ pub struct Controller {
 
 /// The controller's mutable part, behind the mutex.
 struct Inner {
-    core: CoreController,
+    core: Box<dyn Core>,
     /// The state buffer of the next call: column `i` is `x_i`.
     x: DMatrix<f64>,
     /// The reference of the next call as read, `(n, p+1)` in C order.
@@ -253,20 +254,6 @@ struct Inner {
     has_last: bool,
     /// The input limits of the next call, if it has any.
     limits: DVector<f64>,
-}
-
-/// What a step reports besides `u` and σ (owned, so it leaves the GIL-free part).
-#[derive(Clone, Copy)]
-struct Summary {
-    in_deadzone: bool,
-    adapted: bool,
-    projected: usize,
-    supervisor_raised: usize,
-    coupling_scale: f64,
-    supervised: bool,
-    lyapunov: f64,
-    saturated: usize,
-    measured: bool,
 }
 
 /// The saturation policies by their Python names.
@@ -333,8 +320,7 @@ fn check_limits(limits: &[f64]) -> PyResult<()> {
 }
 
 impl Inner {
-    fn new(core: CoreController) -> Self {
-        let (n, p) = (core.design().subsystems(), core.design().order());
+    fn new(core: Box<dyn Core>, n: usize, p: usize) -> Self {
         Self {
             core,
             x: DMatrix::zeros(p, n),
@@ -393,23 +379,14 @@ impl Inner {
 
     /// One step on the loaded inputs (and limits, with `options.limited`).
     fn step(&mut self, dt: f64, options: Options) -> nfcore::Result<Summary> {
-        let step_options = StepOptions {
-            input_limits: options.limited.then_some(&self.limits),
-            saturation: options.saturation,
-            on_missing: options.on_missing,
-        };
-        let report = self.core.step_with(&self.x, &self.reference, dt, &step_options)?;
-        let summary = Summary {
-            in_deadzone: report.in_deadzone,
-            adapted: report.adapted,
-            projected: report.projected,
-            supervisor_raised: report.supervisor.raised,
-            coupling_scale: report.supervisor.coupling_scale,
-            supervised: report.supervisor.intervened(),
-            lyapunov: report.lyapunov,
-            saturated: report.saturated,
-            measured: report.measured,
-        };
+        let summary = self.core.step(
+            &self.x,
+            &self.reference,
+            dt,
+            options.limited.then_some(&self.limits),
+            options.saturation,
+            options.on_missing,
+        )?;
         // A held step computed nothing: the firing strengths are still those of the last measured inputs.
         if summary.measured {
             self.succeeded();
@@ -438,13 +415,8 @@ impl Controller {
             Some(p) => instance::<Parameters>(p, "parameters")?,
             None => Parameters::initial_for(core_design),
         };
-        let core = from_core_named(CoreController::new(core_design.0.clone(), parameters.0), "parameters")?;
-        let work = core_design.0.rules().saturating_mul(core_design.0.subsystems());
-        Ok(Self {
-            design: design.clone().unbind(),
-            detach: work >= DETACH_MIN_WORK,
-            inner: Mutex::new(Inner::new(core)),
-        })
+        let core = from_core_named(sized::core(&core_design.0, parameters.0), "parameters")?;
+        Ok(Self::with_core(design.clone().unbind(), core))
     }
 
     /// The design.
@@ -550,11 +522,7 @@ impl Controller {
         let mut guard = self.lock(py);
         let inner = &mut *guard;
         let summary = self.run_step(py, inner, x, reference, dt, input_limits, options)?;
-        Ok(StepResult::new(
-            inner.core.control().as_slice(),
-            inner.core.sigma().as_slice(),
-            &summary,
-        ))
+        Ok(StepResult::new(inner.core.control(), inner.core.sigma(), &summary))
     }
 
     /// One control step, as :meth:`step`, writing ``u`` into ``out`` instead of returning a :class:`StepResult`:
@@ -632,7 +600,7 @@ impl Controller {
         let mut guard = self.lock(py);
         let inner = &mut *guard;
         self.run_step(py, inner, x, reference, dt, input_limits, options)?;
-        target.copy_from_slice(inner.core.control().as_slice());
+        target.copy_from_slice(inner.core.control());
         Ok(())
     }
 
@@ -673,7 +641,7 @@ impl Controller {
             inner.evaluate()
         };
         from_core(outcome)?;
-        Ok(PyArray1::from_slice(py, inner.core.control().as_slice()))
+        Ok(PyArray1::from_slice(py, inner.core.control()))
     }
 
     /// The cascade view of section 4.2, (26)-(31), for inspection: no supervisor, no adaptation.
@@ -714,21 +682,21 @@ impl Controller {
         let cascade = from_core(inner.core.cascade(&inner.x, &inner.reference))?;
         let n = cascade.u.len();
         let dict = PyDict::new(py);
-        let square = |m: &DMatrix<f64>| to_array(py, &[n, n], m.transpose().as_slice().to_vec());
-        let vector = |v: &DVector<f64>| to_array(py, &[n], v.as_slice().to_vec());
-        dict.set_item("d", square(&cascade.d)?)?;
-        dict.set_item("c", square(&cascade.c)?)?;
-        dict.set_item("u0", vector(&cascade.u0)?)?;
-        dict.set_item("w", cascade.w.as_ref().map(square).transpose()?)?;
-        dict.set_item("cascade_u", cascade.cascade_u.as_ref().map(vector).transpose()?)?;
-        dict.set_item("u", vector(&cascade.u)?)?;
+        let square = |m: Vec<f64>| to_array(py, &[n, n], m);
+        let vector = |v: Vec<f64>| to_array(py, &[n], v);
+        dict.set_item("d", square(cascade.d)?)?;
+        dict.set_item("c", square(cascade.c)?)?;
+        dict.set_item("u0", vector(cascade.u0)?)?;
+        dict.set_item("w", cascade.w.map(square).transpose()?)?;
+        dict.set_item("cascade_u", cascade.cascade_u.map(vector).transpose()?)?;
+        dict.set_item("u", vector(cascade.u)?)?;
         Ok(dict)
     }
 
     /// A copy of the learned parameters.
     #[getter]
     fn parameters(&self, py: Python<'_>) -> Parameters {
-        Parameters(self.lock(py).core.parameters().clone())
+        Parameters(self.lock(py).core.parameters())
     }
 
     /// Replaces the learned parameters whole (a checkpoint restore).
@@ -765,10 +733,9 @@ impl Controller {
     fn parameter_norms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.subsystems();
         let guard = self.lock(py);
-        let theta = guard.core.parameters();
         let values = (0..n)
             .flat_map(|i| {
-                let (c, a, w) = theta.norms(i).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+                let (c, a, w) = guard.core.norms(i).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
                 [c, a, w]
             })
             .collect();
@@ -881,7 +848,7 @@ impl Controller {
     fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let guard = self.lock(py);
         let state = PyDict::new(py);
-        state.set_item("parameters", Parameters(guard.core.parameters().clone()))?;
+        state.set_item("parameters", Parameters(guard.core.parameters()))?;
         let counters = PyDict::new(py);
         for (key, value) in counter_items(&guard.core.counters()) {
             counters.set_item(key, value)?;
@@ -899,8 +866,8 @@ impl Controller {
             state.set_item("x", py.None())?;
             state.set_item("reference", py.None())?;
         }
-        state.set_item("u", guard.core.control().as_slice().to_vec())?;
-        state.set_item("sigma", guard.core.sigma().as_slice().to_vec())?;
+        state.set_item("u", guard.core.control().to_vec())?;
+        state.set_item("sigma", guard.core.sigma().to_vec())?;
         state.set_item("lyapunov", guard.core.lyapunov())?;
         Ok(state)
     }
@@ -1114,15 +1081,28 @@ fn fill_reference(values: &[f64], p: usize, out: &mut Reference<f64, Dyn, Dyn>) 
 
 /// What the paper's setups and the native closed loop (`crate::paper`, `crate::simulation`) need of a controller.
 impl Controller {
-    /// The controller of `core`, with its design: for setups built in Rust.
-    pub(crate) fn from_core(py: Python<'_>, core: CoreController) -> PyResult<Self> {
-        let design = Py::new(py, Design(core.design().clone()))?;
-        let work = core.design().rules().saturating_mul(core.design().subsystems());
-        Ok(Self {
+    /// A controller of `core` (its sizes those of `design`).
+    fn with_core(design: Py<Design>, core: Box<dyn Core>) -> Self {
+        let d = &design.get().0;
+        let work = d.rules().saturating_mul(d.subsystems());
+        let (n, p) = (d.subsystems(), d.order());
+        Self {
             design,
             detach: work >= DETACH_MIN_WORK,
-            inner: Mutex::new(Inner::new(core)),
-        })
+            inner: Mutex::new(Inner::new(core, n, p)),
+        }
+    }
+
+    /// The controller of `design` from `parameters`, frozen or not: for setups built in Rust.
+    pub(crate) fn from_parts(
+        py: Python<'_>,
+        design: DynDesign,
+        parameters: DynParameters,
+        frozen: bool,
+    ) -> PyResult<Self> {
+        let mut core = from_core_named(sized::core(&design, parameters), "parameters")?;
+        core.freeze(frozen);
+        Ok(Self::with_core(Py::new(py, Design(design))?, core))
     }
 
     /// `(subsystems, order)` of the design.
@@ -1132,22 +1112,45 @@ impl Controller {
     }
 
     /// A copy of the nfcore controller.
-    pub(crate) fn core_clone(&self, py: Python<'_>) -> CoreController {
-        self.lock(py).core.clone()
+    pub(crate) fn core_clone(&self, py: Python<'_>) -> Box<dyn Core> {
+        self.lock(py).core.boxed_clone()
     }
 
     /// Runs `f` on the nfcore controller without the GIL, the controller locked meanwhile; the last inputs are
     /// forgotten, as the run replaced them.
-    pub(crate) fn with_core_detached<T: Send>(
-        &self,
-        py: Python<'_>,
-        f: impl FnOnce(&mut CoreController) -> T + Send,
-    ) -> T {
+    pub(crate) fn with_core_detached<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut dyn Core) -> T + Send) -> T {
         let mut inner = self.lock(py);
-        let core = &mut inner.core;
+        let core = &mut *inner.core;
         let out = py.detach(move || f(core));
         inner.has_last = false;
         out
+    }
+}
+
+/// What the tests need to compare the fixed and runtime sizes.
+#[pymethods]
+impl Controller {
+    /// Whether this controller runs at fixed sizes (an implementation detail, for the tests).
+    #[getter]
+    fn _fixed_sizes(&self, py: Python<'_>) -> bool {
+        self.lock(py).core.fixed()
+    }
+
+    /// The controller of ``design`` at runtime sizes whatever its shape (for the tests: the same steps as
+    /// ``Controller(design, parameters)``, bit for bit).
+    #[staticmethod]
+    #[pyo3(signature = (design, parameters = None))]
+    fn _runtime_sized(design: &Bound<'_, PyAny>, parameters: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let design = design
+            .cast::<Design>()
+            .map_err(|_| convert::wrong_type("design", "a Design", design))?;
+        let core_design = design.get();
+        let parameters = match parameters {
+            Some(p) => instance::<Parameters>(p, "parameters")?,
+            None => Parameters::initial_for(core_design),
+        };
+        let core = from_core_named(sized::dyn_core(&core_design.0, parameters.0), "parameters")?;
+        Ok(Self::with_core(design.clone().unbind(), core))
     }
 }
 

@@ -42,6 +42,7 @@ pub mod riccati;
 pub mod rule_base;
 mod rules;
 pub mod simulation;
+mod sized;
 pub mod summary;
 
 /// Native core of neurofuzzy (Rust). Import from ``neurofuzzy`` instead.
@@ -50,6 +51,8 @@ pub mod summary;
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("_DEFAULTS", defaults(m.py())?)?;
+    // The shapes `(n, p, K, L, M)` a controller runs at fixed sizes, for the tests.
+    m.add("_FIXED_SHAPES", sized::FIXED_SHAPES.to_vec())?;
     m.add_class::<membership::Shape>()?;
     m.add_class::<membership::LrSet>()?;
     m.add_class::<membership::Membership>()?;

@@ -8,11 +8,12 @@ use nfpaper::{pendulum, robot};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::controller::{Controller, CoreController};
+use crate::controller::Controller;
 use crate::convert::to_array;
 use crate::design::CoreDesign;
 use crate::error::{self, from_core};
 use crate::rule_base::GridRuleBase;
+use crate::sized::DynController;
 use crate::summary::summary_to_dict;
 
 /// The experiment named `plant`, or a design error listing the two.
@@ -62,7 +63,7 @@ pub fn paper_settings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 }
 
 /// The runtime-sized controller of an experiment.
-fn core_controller(robot: bool, deadzone: Option<f64>, seed: u64) -> nfcore::Result<CoreController> {
+fn core_controller(robot: bool, deadzone: Option<f64>, seed: u64) -> nfcore::Result<DynController> {
     if robot {
         robot::controller_in::<f64, Dyn, Dyn, Dyn, Dyn, Dyn>(deadzone.unwrap_or(robot::DEADZONES[0]), seed)
     } else {
@@ -95,9 +96,9 @@ pub fn paper_controller(
     deadzone: Option<f64>,
     frozen: bool,
 ) -> PyResult<Controller> {
-    let mut core = from_core(core_controller(which(plant)?, deadzone, seed))?;
-    core.freeze(frozen);
-    Controller::from_core(py, core)
+    // nfpaper builds it at runtime sizes; the binding runs it at the fixed sizes of its shape.
+    let core = from_core(core_controller(which(plant)?, deadzone, seed))?;
+    Controller::from_parts(py, core.design().clone(), core.parameters().clone(), frozen)
 }
 
 /// The rule base of an experiment of section 7: the pendulum's 25 rules or the robot's 256.

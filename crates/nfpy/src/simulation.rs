@@ -3,20 +3,21 @@
 
 use std::time::Instant;
 
-use nalgebra::SVector;
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use nfcore::{Hold, Saturation};
 use nfpaper::faults::{FaultChannel, Faults as CoreFaults};
-use nfpaper::runtime::Runtime;
-use nfpaper::{Horizon, Ideal, Plants, Summary, run_with};
+use nfpaper::{Horizon, Ideal, Plants, Step, Summary, Told, Tracker, run_with};
 use nfplants::{Perturb, Plant, Reference};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::controller::{Controller, CoreController};
+use crate::controller::Controller;
 use crate::convert::read_into;
 use crate::error::{self, CoreError, from_core};
 use crate::faults::{Faults, seed_of};
 use crate::plants::{InvertedPendulum, TwoLinkRobot};
+use crate::sized::{Core, DynReference};
 use crate::summary::summary_to_dict;
 
 /// Most control steps of one run: 1e8 (a day of the robot at 1 ms takes about 3 minutes natively).
@@ -121,7 +122,7 @@ fn native<Pl, R, const N: usize, const U: usize, const P: usize>(
     plant: Pl,
     reference: R,
     x0: SVector<f64, N>,
-    core: &mut CoreController,
+    core: &mut dyn Core,
     setup: Setup,
 ) -> nfcore::Result<Run<U>>
 where
@@ -140,12 +141,12 @@ where
         .record
         .then(|| Recording::with_capacity(usize::try_from(steps).unwrap_or(0), N, U, P));
     let start = Instant::now();
-    let mut tracker = Runtime::new(core);
+    let mut tracker = Looped::new(core, P, U);
     let plants = Plants {
         plant: &plant,
         payload: loaded.as_ref().map(|(t, p)| (*t, p)),
     };
-    let mut observe = |sample: &nfpaper::Sample<f64, N, U>, tracker: &Runtime<'_, f64>| {
+    let mut observe = |sample: &nfpaper::Sample<f64, N, U>, tracker: &Looped<'_>| {
         let Some(r) = recording.as_mut() else { return };
         r.t.push(sample.t);
         r.x.extend_from_slice(sample.x.as_slice());
@@ -208,6 +209,94 @@ where
     })
 }
 
+/// The loop's tracker over the binding's controller of any sizes: nfpaper's runtime tracker
+/// (`nfpaper::runtime::Runtime`) step for step, on the controller at fixed sizes where the binding keeps it so.
+struct Looped<'a> {
+    core: &'a mut dyn Core,
+    state: DMatrix<f64>,
+    target: DynReference,
+    limits: DVector<f64>,
+}
+
+impl<'a> Looped<'a> {
+    fn new(core: &'a mut dyn Core, order: usize, subsystems: usize) -> Self {
+        Self {
+            core,
+            state: DMatrix::zeros(order, subsystems),
+            target: DynReference {
+                trajectory: DMatrix::zeros(order, subsystems),
+                feedforward: DVector::zeros(subsystems),
+            },
+            limits: DVector::zeros(subsystems),
+        }
+    }
+}
+
+impl<const P: usize, const U: usize> Tracker<f64, P, U> for Looped<'_> {
+    fn track(
+        &mut self,
+        state: &SMatrix<f64, P, U>,
+        target: &nfcore::Reference<f64, nalgebra::Const<P>, nalgebra::Const<U>>,
+        dt: f64,
+    ) -> nfcore::Result<Step<f64, U>> {
+        let told = Told {
+            input_limits: None,
+            missing: false,
+        };
+        self.track_with(state, target, dt, &told)
+    }
+
+    /// The limits go to nfcore's saturation-aware step, a missing measurement to its hold (the last control).
+    fn track_with(
+        &mut self,
+        state: &SMatrix<f64, P, U>,
+        target: &nfcore::Reference<f64, nalgebra::Const<P>, nalgebra::Const<U>>,
+        dt: f64,
+        told: &Told<f64, U>,
+    ) -> nfcore::Result<Step<f64, U>> {
+        // The caller (`dispatch`) checked the controller's sizes against the plant's.
+        copy(state.as_slice(), self.state.as_mut_slice());
+        copy(target.trajectory.as_slice(), self.target.trajectory.as_mut_slice());
+        copy(target.feedforward.as_slice(), self.target.feedforward.as_mut_slice());
+        if told.missing {
+            self.state.fill(f64::NAN);
+        }
+        if let Some(limits) = told.input_limits.as_ref() {
+            copy(limits.as_slice(), self.limits.as_mut_slice());
+        }
+        let summary = self.core.step(
+            &self.state,
+            &self.target,
+            dt,
+            told.input_limits.as_ref().map(|_| &self.limits),
+            Saturation::default(),
+            told.missing.then_some(Hold::Last),
+        )?;
+        let entry = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
+        Ok(Step {
+            u: SVector::from_fn(|i, _| entry(self.core.control(), i)),
+            sigma: SVector::from_fn(|i, _| entry(self.core.sigma(), i)),
+            in_deadzone: summary.in_deadzone,
+            supervised: summary.supervised,
+            adapted: summary.adapted,
+            projected: summary.projected,
+            lyapunov: summary.lyapunov,
+        })
+    }
+
+    fn norms(&self) -> [[f64; 3]; U] {
+        core::array::from_fn(|i| {
+            let (c, a, w) = self.core.norms(i).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+            [c, a, w]
+        })
+    }
+}
+
+/// Copies `from` into `to` entry by entry.
+fn copy(from: &[f64], to: &mut [f64]) {
+    to.iter_mut().zip(from).for_each(|(t, &f)| *t = f);
+}
+
 /// The sizes `(subsystems, order)` of `controller`'s design.
 fn design_sizes(controller: &Bound<'_, Controller>) -> (usize, usize) {
     controller.get().sizes()
@@ -219,14 +308,14 @@ fn detached<T: Send>(
     py: Python<'_>,
     controller: &Bound<'_, Controller>,
     in_place: bool,
-    f: impl FnOnce(&mut CoreController) -> T + Send,
+    f: impl FnOnce(&mut dyn Core) -> T + Send,
 ) -> PyResult<T> {
     let controller = controller.get();
     if in_place {
         Ok(controller.with_core_detached(py, f))
     } else {
         let mut core = controller.core_clone(py);
-        Ok(py.detach(move || f(&mut core)))
+        Ok(py.detach(move || f(&mut *core)))
     }
 }
 
