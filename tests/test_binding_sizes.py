@@ -108,8 +108,8 @@ def test_every_listed_shape_runs_at_fixed_sizes_as_at_runtime_sizes(shape: tuple
 
 @pytest.mark.parametrize(
     ("n", "p", "inputs", "labels"),
-    [(3, 2, 2, 3), (1, 2, 2, 4), (2, 2, 3, 3), (1, 1, 1, 2)],
-    ids=["three-subsystems", "four-labels", "three-inputs", "two-labels"],
+    [(3, 2, 2, 3), (1, 2, 2, 4), (2, 2, 3, 3), (1, 1, 1, 2), (1, 2, 1, 5)],
+    ids=["three-subsystems", "four-labels", "three-inputs", "two-labels", "one-input-of-two"],
 )
 def test_a_shape_not_listed_runs_at_runtime_sizes(n: int, p: int, inputs: int, labels: int) -> None:
     design = grid_design(n, p, inputs, labels)

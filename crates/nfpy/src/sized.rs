@@ -24,28 +24,21 @@ pub(crate) type DynReference = Reference<f64, Dyn, Dyn>;
 /// inputs with `L` labels in all and `M` rules (every subsystem's rule base of the same `K` and `L`).
 ///
 /// - the paper's pendulum `(1, 2, 2, 10, 25)` and robot `(2, 2, 4, 16, 256)`;
-/// - for `n ∈ {1, 2}` and `p ∈ {1, 2, 3}`: grids of one input with 3, 5 or 7 labels, two inputs with 3, 5 or 7
-///   labels each, and (for `n·p ≥ 4`) four inputs with 4 labels each, the robot's — a rule base reads at most
-///   `n·p` different state variables.
+/// - for `n ∈ {1, 2}` and `p ∈ {1, 2, 3}`: grids of two inputs with 3, 5 or 7 labels each (9, 25 or 49 rules),
+///   and for `n·p ≥ 4` the robot's four inputs with 4 labels each (256 rules); for `n = p = 1` (one state
+///   variable) one input with 3, 5 or 7 labels. A rule base reads at most `n·p` different state variables.
 ///
 /// Every other shape runs at runtime sizes. Each entry compiles one more copy of the controller (with its
-/// multiversioned kernels): the wheel's build time and size grow with the list (BENCHMARKS.md, "Fixed sizes from
-/// Python").
+/// multiversioned kernels), about 1.5 s of the wheel's build and 0.1 MB of it each (BENCHMARKS.md, "Fixed sizes
+/// from Python"): the list holds the common shapes only.
 macro_rules! fixed_shapes {
     ($with:ident) => {
         $with! {
-            // n = 1
             (1, 1, 1, 3, 3), (1, 1, 1, 5, 5), (1, 1, 1, 7, 7),
-            (1, 2, 1, 3, 3), (1, 2, 1, 5, 5), (1, 2, 1, 7, 7),
             (1, 2, 2, 6, 9), (1, 2, 2, 10, 25), (1, 2, 2, 14, 49),
-            (1, 3, 1, 3, 3), (1, 3, 1, 5, 5), (1, 3, 1, 7, 7),
             (1, 3, 2, 6, 9), (1, 3, 2, 10, 25), (1, 3, 2, 14, 49),
-            // n = 2
-            (2, 1, 1, 3, 3), (2, 1, 1, 5, 5), (2, 1, 1, 7, 7),
             (2, 1, 2, 6, 9), (2, 1, 2, 10, 25), (2, 1, 2, 14, 49),
-            (2, 2, 1, 3, 3), (2, 2, 1, 5, 5), (2, 2, 1, 7, 7),
             (2, 2, 2, 6, 9), (2, 2, 2, 10, 25), (2, 2, 2, 14, 49), (2, 2, 4, 16, 256),
-            (2, 3, 1, 3, 3), (2, 3, 1, 5, 5), (2, 3, 1, 7, 7),
             (2, 3, 2, 6, 9), (2, 3, 2, 10, 25), (2, 3, 2, 14, 49), (2, 3, 4, 16, 256),
         }
     };
