@@ -99,9 +99,9 @@ setup_python() {
     fi
     wheel="$(ls "$wheels"/neurofuzzy-*.whl 2>/dev/null | head -n 1 || true)"
     if [ "$hash" != "$built" ] || [ -z "$wheel" ] || ! "$VENV/bin/python" -c 'import neurofuzzy' 2>/dev/null; then
-        section "Building the package (cargo --release; a minute or two from scratch)"
+        section "Building the package (cargo's wheel profile, as pyproject.toml; two or three minutes from scratch)"
         rm -rf "$wheels"
-        (cd "$ROOT" && "$VENV/bin/maturin" build --release --interpreter "$VENV/bin/python" --out "$wheels")
+        (cd "$ROOT" && "$VENV/bin/maturin" build --profile wheel --interpreter "$VENV/bin/python" --out "$wheels")
         wheel="$(ls "$wheels"/neurofuzzy-*.whl | head -n 1)"
         "$VENV/bin/python" -m pip install --quiet --force-reinstall --no-deps "$wheel"
         # The dependencies may have changed with pyproject.toml: check them all again.
