@@ -217,6 +217,10 @@ fn py_bool(value: bool) -> &'static str {
 ///
 /// A controller is safe to share between threads: its calls are serialised.
 ///
+/// The paper's two shapes and small grids (``n <= 2``, ``p <= 3``, rule bases of two inputs with 3, 5 or 7 labels
+/// each, or four with 4) run at sizes fixed when the package was compiled, any other shape at sizes chosen at run
+/// time: the results are the same to the bit, the fixed sizes are faster.
+///
 /// Examples
 /// --------
 /// >>> from neurofuzzy import Controller, Design, GridRuleBase, Membership, Parameters
