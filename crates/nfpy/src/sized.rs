@@ -29,8 +29,8 @@ pub(crate) type DynReference = Reference<f64, Dyn, Dyn>;
 ///   variable) one input with 3, 5 or 7 labels. A rule base reads at most `n·p` different state variables.
 ///
 /// Every other shape runs at runtime sizes. Each entry compiles one more copy of the controller (with its
-/// multiversioned kernels), about 1.5 s of the wheel's build and 0.1 MB of it each (BENCHMARKS.md, "Fixed sizes
-/// from Python"): the list holds the common shapes only.
+/// multiversioned kernels), about 1.2 s of the binding's build each (BENCHMARKS.md, "Fixed sizes from Python and
+/// a cheaper call"): the list holds the common shapes only.
 macro_rules! fixed_shapes {
     ($with:ident) => {
         $with! {
