@@ -1,6 +1,6 @@
 //! The adaptive controller, mirroring `nfcore::controller`: built from a [`Design`] and [`Parameters`], stepped
 //! through preallocated buffers; at fixed sizes for the common shapes and runtime sizes otherwise
-//! ([`crate::sized`]).
+//! (`sized.rs`).
 //!
 //! One controller may be shared by Python threads: a mutex serialises its calls, and a thread waiting for it
 //! waits without the GIL. A large controller's step runs without the GIL, so controllers in different threads
