@@ -205,20 +205,71 @@ where
             };
             // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
             for (block, label) in tail.chunks_exact_mut(len.max(1)).zip(own.iter().skip(1)) {
-                let degree = label.degree(s);
-                for (out, &partial) in block.iter_mut().zip(head.iter()) {
-                    *out = partial * degree;
-                }
+                scale(block, head, label.degree(s));
             }
             if let Some(label) = own.first() {
-                let degree = label.degree(s);
-                for out in head.iter_mut() {
-                    *out *= degree;
-                }
+                scale_in_place(head, label.degree(s));
             }
             len *= count;
         }
     }
+}
+
+/// The block length from which the tensor product's products take the copies compiled for the CPU found at run
+/// time (AVX2, AVX-512; `std` builds only): shorter blocks stay inline, where a dispatched call would cost more than
+/// it saves. The copies multiply the same numbers: the same bits.
+const WIDE: usize = 64;
+
+/// `out_k = partial_k · degree`: one block of the tensor product.
+#[inline(always)]
+fn scale<T: Real>(out: &mut [T], partial: &[T], degree: T) {
+    if cfg!(feature = "std") && out.len() >= WIDE {
+        scale_dispatched(out, partial, degree);
+    } else {
+        scale_inline(out, partial, degree);
+    }
+}
+
+/// `values_k ← values_k · degree`: block 0 of the tensor product, after the others are written from it.
+#[inline(always)]
+fn scale_in_place<T: Real>(values: &mut [T], degree: T) {
+    if cfg!(feature = "std") && values.len() >= WIDE {
+        scale_in_place_dispatched(values, degree);
+    } else {
+        scale_in_place_inline(values, degree);
+    }
+}
+
+#[inline(always)]
+fn scale_inline<T: Real>(out: &mut [T], partial: &[T], degree: T) {
+    for (out, &partial) in out.iter_mut().zip(partial) {
+        *out = partial * degree;
+    }
+}
+
+#[inline(always)]
+fn scale_in_place_inline<T: Real>(values: &mut [T], degree: T) {
+    for value in values.iter_mut() {
+        *value *= degree;
+    }
+}
+
+/// [`scale_inline`], compiled for the CPU found at run time.
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
+fn scale_dispatched<T: Real>(out: &mut [T], partial: &[T], degree: T) {
+    scale_inline(out, partial, degree);
+}
+
+/// [`scale_in_place_inline`], compiled for the CPU found at run time.
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
+fn scale_in_place_dispatched<T: Real>(values: &mut [T], degree: T) {
+    scale_in_place_inline(values, degree);
 }
 
 #[cfg(test)]
@@ -245,6 +296,23 @@ mod tests {
             let expected = x[labels[0]].degree(state[1]) * y[labels[1]].degree(state[0]);
             assert!((strength - expected).abs() < 1e-15);
             assert_eq!(base.rule_index(&labels), Some(rule));
+        }
+    }
+
+    #[test]
+    fn long_blocks_have_the_bits_of_the_products_in_input_order() {
+        // 4 inputs × 4 labels: the last input's blocks are 64 long and take the dispatched products.
+        let labels = [triangle(-1.0), triangle(-0.3), triangle(0.4), triangle(1.0)];
+        let sets: [&[Membership<f64>]; 4] = [&labels; 4];
+        let base = GridRuleBase::<f64, Const<4>, Const<16>, Const<256>>::new(&[0, 1, 2, 3], &sets).unwrap();
+        let state = [0.1, -0.55, 0.7, 0.2];
+        let mut strengths = [0.0; 256];
+        base.firing_strengths(&state, &mut strengths).unwrap();
+        let mut rule = [0; 4];
+        for (j, &strength) in strengths.iter().enumerate() {
+            base.rule_labels(j, &mut rule).unwrap();
+            let expected = (0..4).fold(1.0, |product, k| product * labels[rule[k]].degree(state[k]));
+            assert_eq!(strength.to_bits(), expected.to_bits(), "rule {j}");
         }
     }
 
