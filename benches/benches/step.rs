@@ -5,7 +5,7 @@
 //! `cargo bench -p nfbench --bench step`
 
 use std::hint::black_box;
-use std::time::Duration;
+use std::time::{Duration, Instant as Clock};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DefaultAllocator, Dim, DimMul, Dyn};
@@ -59,6 +59,43 @@ fn bench_steps<T, N, P, K, L, M>(
     });
 }
 
+/// The adapting step with the experiment's parameters: each pass through `points` steps a fresh copy of
+/// `controller` (copied outside the timed region), as the 20 s run's parameters are. Stepped through the same
+/// states for long, as `…/step` does, the parameters drift to the edge of the box M and the projection acts on
+/// every step (BENCHMARKS.md, "What bounds the robot's adapting step").
+fn bench_fresh_steps<T, N, P, K, L, M>(
+    c: &mut Criterion,
+    name: &str,
+    controller: &Controller<T, N, P, K, L, M>,
+    points: &Points<T, P, N>,
+) where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let dt = T::lit(1e-3);
+    c.bench_function(&format!("{name}/step-fresh"), |b| {
+        b.iter_custom(|iterations| {
+            let (mut total, mut left) = (Duration::ZERO, iterations);
+            while left > 0 && !points.is_empty() {
+                let mut ctrl = controller.clone();
+                let pass = points.len().min(usize::try_from(left).unwrap_or(usize::MAX));
+                let start = Clock::now();
+                for (x, r) in &points[..pass] {
+                    black_box(ctrl.step(black_box(x), black_box(r), dt).map(|report| report.u[0]).ok());
+                }
+                total += start.elapsed();
+                left -= pass as u64;
+            }
+            total
+        })
+    });
+}
+
 /// Both kinds of step of one controller and of its runtime-size copy.
 fn bench_both<T, N, P, K, L, M>(
     c: &mut Criterion,
@@ -84,8 +121,10 @@ fn bench_both<T, N, P, K, L, M>(
     let (adapting_dyn, deadzone_dyn) =
         split::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(&runtime, instants).expect("the trajectory is feasible");
     bench_steps(c, &format!("{name}/const/adapting"), &controller, &adapting);
+    bench_fresh_steps(c, &format!("{name}/const/adapting"), &controller, &adapting);
     bench_steps(c, &format!("{name}/const/deadzone"), &controller, &deadzone);
     bench_steps::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(c, &format!("{name}/dyn/adapting"), &runtime, &adapting_dyn);
+    bench_fresh_steps::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(c, &format!("{name}/dyn/adapting"), &runtime, &adapting_dyn);
     bench_steps::<T, Dyn, Dyn, Dyn, Dyn, Dyn>(c, &format!("{name}/dyn/deadzone"), &runtime, &deadzone_dyn);
 }
 
