@@ -134,50 +134,72 @@ fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
 }
 
 /// One column of the component-wise update: [`step_componentwise`] for every component of `values` with the
-/// matching rate of `rates`; returns how many the projection changed. `inside` says whether every component
-/// lies in the box `|θ_k| ≤ bound` before the step, and is set for after it.
+/// matching rate of `rates`; returns how many the projection changed. `top` is an upper bound on every `|θ_k|`
+/// before the step (see [`Inside`]), and is set for after it.
 ///
-/// The box is tested once per column rather than per component: when the column is inside and `rate_bound`
-/// (an upper bound on every `|rate|`) cannot carry a component past `bound + ε*` in one step, no component moves
-/// outward beyond its bound and none reaches the clamp, so the projection is the identity and the step is the
-/// plain Euler step, bit for bit the value the projected form computes. Otherwise every component takes the
-/// projected form. Both are loops of selects, which vectorise.
+/// The box is tested once per column rather than per component: when the column is inside (`top ≤ bound`) and
+/// `rate_bound` (an upper bound on every `|rate|`) cannot carry a component past `bound + ε*` in one step, no
+/// component moves outward beyond its bound and none reaches the clamp, so the projection is the identity and the
+/// step is the plain Euler step, bit for bit the value the projected form computes. When the bound moved by the
+/// step still lies inside the box, it is the new `top` and no component is tested at all; otherwise the step tests
+/// every component against the box and against [`slack_level`] and sets `top` from the result. Every other
+/// column takes the projected form. Both are loops of selects, which vectorise.
 #[inline(always)]
 fn step_column<T: Real>(
     values: &mut [T],
     rates: impl Iterator<Item = T>,
     rate_bound: T,
-    inside: &mut bool,
+    top: &mut T,
     bound: T,
     layer: T,
     dt: T,
 ) -> usize {
-    step_column_pair(values, None, rates, rate_bound, inside, bound, layer, dt)
+    step_column_pair(values, None, rates, rate_bound, top, bound, layer, dt)
 }
 
 /// [`step_column`], with the stepped values also written to `mirror` (of the same length) when there is one:
 /// the symmetric variant's column ω_ji, which takes the values of ω_ij in the same pass.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // The column, its mirror, its rates and bound, its flag, and the box.
+#[allow(clippy::too_many_arguments)] // The column, its mirror, its rates and bound, its top, and the box.
 fn step_column_pair<T: Real>(
     values: &mut [T],
     mirror: Option<&mut [T]>,
     rates: impl Iterator<Item = T>,
     rate_bound: T,
-    inside: &mut bool,
+    top: &mut T,
     bound: T,
     layer: T,
     dt: T,
 ) -> usize {
     let limit = bound + layer;
     // The margin covers the rounding of each rate (a sum of at most two products), of the step and of this test.
-    let reach = (bound + dt * rate_bound) * (T::one() + T::lit(16.0) * T::default_epsilon());
-    // How many components end outside the box: a count (an `|=` of comparisons vectorises worse, a maximum of
-    // |θ_k| not at all).
-    let mut outside = 0;
+    let reach = (*top + dt * rate_bound) * (T::one() + T::lit(16.0) * T::default_epsilon());
+    let slack = slack_level(bound);
+    // How many components end outside the box and above the slack level: counts (an `|=` of comparisons
+    // vectorises worse, a maximum of |θ_k| not at all).
+    let (mut outside, mut above) = (0, 0);
     let mut projected = 0;
-    if *inside && reach <= limit {
-        // |θ_k| ≤ bound and |rate| ≤ rate_bound, so |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed.
+    if *top <= bound && reach <= bound {
+        // |θ_k| ≤ top ≤ bound and |rate| ≤ rate_bound, so |θ_k + Δt rate| ≤ reach ≤ bound: no test needed.
+        match mirror {
+            Some(mirror) => {
+                for ((value, other), rate) in values.iter_mut().zip(mirror.iter_mut()).zip(rates) {
+                    let next = *value + dt * rate;
+                    *value = next;
+                    *other = next;
+                }
+            }
+            None => {
+                for (value, rate) in values.iter_mut().zip(rates) {
+                    *value += dt * rate;
+                }
+            }
+        }
+        *top = reach;
+        return 0;
+    }
+    if *top <= bound && reach <= limit {
+        // |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed.
         match mirror {
             Some(mirror) => {
                 for ((value, other), rate) in values.iter_mut().zip(mirror.iter_mut()).zip(rates) {
@@ -185,6 +207,7 @@ fn step_column_pair<T: Real>(
                     *value = next;
                     *other = next;
                     outside += usize::from(next.abs() > bound);
+                    above += usize::from(next.abs() > slack);
                 }
             }
             None => {
@@ -192,6 +215,7 @@ fn step_column_pair<T: Real>(
                     let next = *value + dt * rate;
                     *value = next;
                     outside += usize::from(next.abs() > bound);
+                    above += usize::from(next.abs() > slack);
                 }
             }
         }
@@ -201,65 +225,87 @@ fn step_column_pair<T: Real>(
             projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
             outside += usize::from(value.abs() > bound);
         }
+        // Not tested against the slack level (a column at the box's edge would pay for it on every step): the
+        // next step tests the column again if it is inside.
+        above = 1;
         if let Some(mirror) = mirror {
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
             }
         }
     }
-    *inside = outside == 0;
+    *top = match (outside, above) {
+        (0, 0) => slack,
+        (0, _) => bound,
+        _ => unknown_top(),
+    };
     projected
 }
 
-/// Which columns of θ lie wholly inside the box M (every `|θ_k|` at most its bound, ε* not counted), for the
-/// once-per-column test of [`step_column`]. Kept next to the parameters by the controller: computed whenever they
-/// are replaced and updated by every component-wise step (the radial projection neither reads nor keeps it).
+/// The level below the bound that a column's components are tested against when they are tested: a column whose
+/// components all lie below it takes that many plain steps, without a test, as its rates need to move a
+/// component by the difference (an eighth of the bound).
+#[inline(always)]
+fn slack_level<T: Real>(bound: T) -> T {
+    bound - bound * T::lit(0.125)
+}
+
+/// The `top` of a column with a component outside the box, or not known: larger than any bound.
+#[inline(always)]
+fn unknown_top<T: Real>() -> T {
+    T::max_value().unwrap_or_else(|| T::one() / T::zero())
+}
+
+/// For each column of θc, θa and ω an upper bound on its `|θ_k|`, for the once-per-column test of
+/// [`step_column`]: the column lies wholly inside the box M when it is at most the bound (ε* not counted), and
+/// takes plain steps without a test while the steps' bounds keep it there. Kept next to the parameters by the
+/// controller: computed whenever they are replaced (the largest `|θ_k|`) and updated by every component-wise step
+/// (the radial projection neither reads nor keeps it).
 #[derive(Clone, Debug)]
-pub(crate) struct Inside<N>
+pub(crate) struct Inside<T, N>
 where
+    T: Real,
     N: Dim,
     DefaultAllocator: Allocator<N> + Allocator<N, N>,
 {
-    centres: OVector<bool, N>,
-    spreads: OVector<bool, N>,
+    centres: OVector<T, N>,
+    spreads: OVector<T, N>,
     /// Entry `(i, j)` is column ω_ij.
-    credits: OMatrix<bool, N, N>,
+    credits: OMatrix<T, N, N>,
 }
 
-impl<N> Inside<N>
+impl<T, N> Inside<T, N>
 where
+    T: Real,
     N: DimMul<N>,
     DefaultAllocator: Allocator<N> + Allocator<N, N>,
 {
     /// No column known to be inside: every step projects component-wise.
     pub(crate) fn none(n: N) -> Self {
         Self {
-            centres: OVector::from_element_generic(n, U1, false),
-            spreads: OVector::from_element_generic(n, U1, false),
-            credits: OMatrix::from_element_generic(n, n, false),
+            centres: OVector::from_element_generic(n, U1, unknown_top()),
+            spreads: OVector::from_element_generic(n, U1, unknown_top()),
+            credits: OMatrix::from_element_generic(n, n, unknown_top()),
         }
     }
 
-    /// The columns of `theta` inside `bounds`.
-    pub(crate) fn of<T, M>(theta: &Parameters<T, N, M>, bounds: &Bounds<T>) -> Self
+    /// The largest `|θ_k|` of each column of `theta`.
+    pub(crate) fn of<M>(theta: &Parameters<T, N, M>) -> Self
     where
-        T: Real,
         M: Dim,
         DefaultAllocator: Allocator<M, N> + Allocator<M, DimProd<N, N>>,
     {
         let n = N::from_usize(theta.subsystems());
-        let column_inside = |values: &[T], bound: T| values.iter().all(|v| v.abs() <= bound);
+        let largest = |values: &[T]| {
+            values
+                .iter()
+                .fold(T::zero(), |top, v| if v.abs() > top { v.abs() } else { top })
+        };
         let m = theta.rules();
         Self {
-            centres: OVector::from_fn_generic(n, U1, |i, _| {
-                column_inside(layer_column(theta.theta_c.as_slice(), m, i), bounds.centres)
-            }),
-            spreads: OVector::from_fn_generic(n, U1, |i, _| {
-                column_inside(layer_column(theta.theta_a.as_slice(), m, i), bounds.spreads)
-            }),
-            credits: OMatrix::from_fn_generic(n, n, |i, j| {
-                column_inside(theta.credits(i, j).unwrap_or(&[]), bounds.credits)
-            }),
+            centres: OVector::from_fn_generic(n, U1, |i, _| largest(layer_column(theta.theta_c.as_slice(), m, i))),
+            spreads: OVector::from_fn_generic(n, U1, |i, _| largest(layer_column(theta.theta_a.as_slice(), m, i))),
+            credits: OMatrix::from_fn_generic(n, n, |i, j| largest(theta.credits(i, j).unwrap_or(&[]))),
         }
     }
 }
@@ -302,7 +348,7 @@ where
 /// One forward-Euler step of the whole update law (34), with the deadzone (36) already passed: θ̇_i = R_i⁻¹ w_i σ_i
 /// with `w_i = (−a_i, s_i, a_i u_1, …, a_i u_n)`, projected by the design's [`Projection`], and in the symmetric
 /// variant (39) the mean of the rates of ω_ij and ω_ji written to both. `radial` is the workspace of the radial
-/// factors, `inside` the columns inside the box (see [`Inside`]), kept up to date. Returns the number of components the projection acted on.
+/// factors, `inside` the bounds on the columns (see [`Inside`]), kept up to date. Returns the number of components the projection acted on.
 ///
 /// Atomic: every rate constant (`R⁻¹ σ_i`, `R⁻¹ u_j σ_i`) and radial factor is checked before the first write,
 /// against a quarter of the scalar's range, so that no rate, radial correction or symmetric sum can overflow and
@@ -320,7 +366,7 @@ pub(crate) fn update<T, N, P, K, L, M>(
     theta: &mut Parameters<T, N, M>,
     signals: &Signals<'_, T, N>,
     radial: &mut OVector<T, N>,
-    inside: &mut Inside<N>,
+    inside: &mut Inside<T, N>,
     dt: T,
 ) -> Result<usize>
 where
@@ -590,17 +636,18 @@ mod tests {
 
     #[test]
     fn componentwise_step_never_leaves_the_widened_box() {
-        let mut theta = [1.9];
+        let mut theta = [1.9_f64];
+        let mut top = 1.9;
         for _ in 0..100 {
-            let mut inside = theta[0] <= 2.0;
-            step_column(&mut theta, [50.0].into_iter(), 50.0, &mut inside, 2.0, 0.05, 0.01);
-            assert_eq!(inside, theta[0] <= 2.0);
+            step_column(&mut theta, [50.0].into_iter(), 50.0, &mut top, 2.0, 0.05, 0.01);
+            assert!(theta[0].abs() <= top);
         }
         assert!(theta[0] <= 2.05 && theta[0] > 2.0);
         // Inward motion is never slowed.
         let before = theta[0];
+        let mut top = unknown_top();
         assert_eq!(
-            step_column(&mut theta, [-1.0].into_iter(), 1.0, &mut false, 2.0, 0.05, 0.01),
+            step_column(&mut theta, [-1.0].into_iter(), 1.0, &mut top, 2.0, 0.05, 0.01),
             0
         );
         assert_eq!(theta[0], before - 0.01);
@@ -608,39 +655,37 @@ mod tests {
 
     #[test]
     fn the_once_per_column_test_changes_no_bit() {
-        // Columns inside the box, some close to its edge, with rates up to the bound: the plain Euler step (taken
-        // when the column is known inside) and the projected form (forced by `inside = false`) agree bit for bit,
-        // and both report the same columns inside after the step.
+        // Columns inside the box, some close to its edge, some below the slack level, with rates up to the bound,
+        // stepped many times: the plain Euler steps (taken while `top` says the column is inside, with or without
+        // a test of the components) and the projected form (forced by an unknown `top`) agree bit for bit, and
+        // `top` stays a bound on every component.
         let (bound, layer, dt) = (2.0, 0.05, 1e-3);
         for seed in 0..200u32 {
             let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
-            let start: Vec<f64> = (0..37).map(|k| bound * value(k)).collect();
+            let width = [1.0, 0.9, 0.5][seed as usize % 3];
+            let start: Vec<f64> = (0..37).map(|k| width * bound * value(k)).collect();
             let k = 40.0 * value(99);
             let rates: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
             let (mut plain, mut projected) = (start.clone(), start.clone());
-            let (mut inside_plain, mut inside_projected) = (true, false);
-            let counted = step_column(
-                &mut plain,
-                rates.iter().copied(),
-                k.abs(),
-                &mut inside_plain,
-                bound,
-                layer,
-                dt,
-            );
-            step_column(
-                &mut projected,
-                rates.iter().copied(),
-                k.abs(),
-                &mut inside_projected,
-                bound,
-                layer,
-                dt,
-            );
-            assert_eq!(counted, 0);
-            assert_eq!(plain, projected);
-            assert_eq!(inside_plain, inside_projected);
-            assert_eq!(inside_plain, plain.iter().all(|v| v.abs() <= bound));
+            let mut top = start.iter().fold(0.0, |top: f64, v| top.max(v.abs()));
+            for _ in 0..60 {
+                let counted = step_column(&mut plain, rates.iter().copied(), k.abs(), &mut top, bound, layer, dt);
+                let mut forced = unknown_top();
+                let expected = step_column(
+                    &mut projected,
+                    rates.iter().copied(),
+                    k.abs(),
+                    &mut forced,
+                    bound,
+                    layer,
+                    dt,
+                );
+                assert_eq!(counted, expected);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&plain), bits(&projected));
+                assert!(plain.iter().all(|v| v.abs() <= top));
+                assert_eq!(forced <= bound, plain.iter().all(|v| v.abs() <= bound));
+            }
         }
     }
 

@@ -114,8 +114,8 @@ where
 {
     design: Design<T, N, P, K, L, M>,
     parameters: Parameters<T, N, M>,
-    /// Which columns of the parameters lie inside the box M, updated with them.
-    inside: Inside<N>,
+    /// A bound on each column of the parameters, for the once-per-column box test, updated with them.
+    inside: Inside<T, N>,
     frozen: bool,
     counters: Counters,
     /// θa or its adaptation is nonzero: the spread regressor s_i must be computed.
@@ -218,7 +218,7 @@ where
         check_parameters(&controller.design, &controller.parameters)?;
         controller.spreads_active =
             spreads_active(controller.design.adapt_spreads, controller.parameters.theta_a.iter());
-        controller.inside = Inside::of(&controller.parameters, &controller.design.bounds);
+        controller.inside = Inside::of(&controller.parameters);
         Ok(controller)
     }
 
@@ -241,7 +241,7 @@ where
     pub fn set_parameters(&mut self, parameters: Parameters<T, N, M>) -> Result<()> {
         check_parameters(&self.design, &parameters)?;
         self.spreads_active = spreads_active(self.design.adapt_spreads, parameters.theta_a.iter());
-        self.inside = Inside::of(&parameters, &self.design.bounds);
+        self.inside = Inside::of(&parameters);
         self.parameters = parameters;
         Ok(())
     }
