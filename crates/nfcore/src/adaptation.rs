@@ -392,14 +392,17 @@ where
                     projected += radial_step(value, rate - factor * *value, limit_a, dt);
                 }
             } else {
-                // The spread regressor has no bound for every shape (TYPE III, b < 1): no rate bound is
-                // claimed, and the column always takes the projected form.
+                // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a
+                // bound (TYPE II and III, b < 1) the column always takes the projected form.
                 let k = gain_a * sigma;
                 let rates = s.iter().map(|&sj| k * sj);
-                let unbounded = T::max_value().unwrap_or_else(T::one);
+                let rate_bound = d
+                    .shape
+                    .spread_regressor_bound()
+                    .map_or_else(|| T::max_value().unwrap_or_else(T::one), |s_max| k.abs() * s_max);
                 let flag = inside.spreads.get_mut(i);
                 projected += flag.map_or(0, |f| {
-                    step_column(spread_values, rates, unbounded, f, b.spreads, layer, dt)
+                    step_column(spread_values, rates, rate_bound, f, b.spreads, layer, dt)
                 });
             }
         }
