@@ -195,11 +195,40 @@ fn step_column_pair<T: Real>(
                 }
             }
         }
-    } else {
+    } else if reach <= limit {
+        // Some component lies beyond its bound: those take the projected form, every other one the plain step
+        // (|θ_k| ≤ bound, so it does not move outward and |θ_k + Δt rate| ≤ reach ≤ bound + ε*), the value the
+        // projected form computes for it. The usual case once a column has left M: a few components outside.
         let inverse_layer = T::one() / layer;
         for (value, rate) in values.iter_mut().zip(rates) {
-            projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+            if value.abs() <= bound {
+                *value += dt * rate;
+            } else {
+                projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+            }
             outside += usize::from(value.abs() > bound);
+        }
+        if let Some(mirror) = mirror {
+            for (other, &value) in mirror.iter_mut().zip(values.iter()) {
+                *other = value;
+            }
+        }
+    } else {
+        if *inside {
+            // |θ_k| ≤ bound: no component lies beyond its bound, so none moves outward and the projection is the
+            // identity; only the clamp can act. The projected form's values and count, without its other tests.
+            for (value, rate) in values.iter_mut().zip(rates) {
+                let next = *value + dt * rate;
+                *value = clamp_to_box(next, limit);
+                projected += usize::from(next.abs() > limit);
+                outside += usize::from(value.abs() > bound);
+            }
+        } else {
+            let inverse_layer = T::one() / layer;
+            for (value, rate) in values.iter_mut().zip(rates) {
+                projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+                outside += usize::from(value.abs() > bound);
+            }
         }
         if let Some(mirror) = mirror {
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
@@ -645,6 +674,73 @@ mod tests {
             assert_eq!(inside_plain, inside_projected);
             assert_eq!(inside_plain, plain.iter().all(|v| v.abs() <= bound));
         }
+    }
+
+    #[test]
+    fn a_column_partly_outside_projects_only_its_components_outside() {
+        // Columns with components beyond the bound (some in the boundary layer, some past it) and rates within
+        // the bound: each path of `step_column` against the projected form component by component, bit for bit.
+        let (bound, layer, dt) = (2.0, 0.05, 1e-3);
+        let limit = bound + layer;
+        for seed in 0..200u32 {
+            let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
+            let start: Vec<f64> = (0..37).map(|k| (bound + 0.1) * value(k)).collect();
+            let scale = if seed % 2 == 0 { 40.0 } else { 400.0 };
+            let k = scale * value(99);
+            let rates: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
+            let mut found = start.clone();
+            let mut inside = start.iter().all(|v| v.abs() <= bound);
+            let counted = step_column(
+                &mut found,
+                rates.iter().copied(),
+                k.abs(),
+                &mut inside,
+                bound,
+                layer,
+                dt,
+            );
+            let mut expected = start.clone();
+            let mut count = 0;
+            for (v, &rate) in expected.iter_mut().zip(&rates) {
+                count += usize::from(step_componentwise(v, rate, bound, 1.0 / layer, limit, dt));
+            }
+            assert_eq!(found, expected);
+            assert_eq!(counted, count);
+            assert_eq!(inside, expected.iter().all(|v| v.abs() <= bound));
+        }
+    }
+
+    #[test]
+    fn a_column_inside_the_box_is_only_clamped() {
+        // Columns inside the box with rates that carry some components past M + ε* (no rate bound claimed): the
+        // clamped Euler step (taken when the column is known inside) and the projected form (forced by
+        // `inside = false`) agree bit for bit, in the values, the count and the columns inside after the step.
+        let (bound, layer, dt) = (2.0, 0.05, 1e-3);
+        let mut clamped_somewhere = false;
+        for seed in 0..200u32 {
+            let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
+            let start: Vec<f64> = (0..37).map(|k| bound * value(k)).collect();
+            let rates: Vec<f64> = (0..37).map(|j| 400.0 * value(j + 50)).collect();
+            let (mut clamped, mut projected) = (start.clone(), start.clone());
+            let (mut inside_clamped, mut inside_projected) = (true, false);
+            let unbounded = f64::MAX;
+            let rates = || rates.iter().copied();
+            let counted = step_column(&mut clamped, rates(), unbounded, &mut inside_clamped, bound, layer, dt);
+            let expected = step_column(
+                &mut projected,
+                rates(),
+                unbounded,
+                &mut inside_projected,
+                bound,
+                layer,
+                dt,
+            );
+            assert_eq!(counted, expected);
+            assert_eq!(clamped, projected);
+            assert_eq!(inside_clamped, inside_projected);
+            clamped_somewhere |= counted > 0;
+        }
+        assert!(clamped_somewhere);
     }
 
     #[test]

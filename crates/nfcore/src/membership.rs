@@ -214,11 +214,10 @@ impl<T: Real> Shape<T> {
         match *self {
             Shape::TypeIII { b } if b == T::lit(2.0) => {
                 for (out, &level) in out.iter_mut().zip(levels) {
-                    // The scalar form's clamp to [0, 1] and its A = 0 case fold into one select: for A ≤ 0 and
-                    // A ≥ 1 (±∞ included) A (1 − A) ≤ 0 and the regressor is 0 either way, at A = 0 the root is 0,
-                    // and NaN stays NaN. The same value as the scalar form for every level.
-                    let product = level * (T::one() - level);
-                    *out = regressor_sqrt(if product <= T::zero() { T::zero() } else { product });
+                    // The scalar form's clamp to [0, 1] and its A = 0 case fold into the root of A (1 − A) or 0:
+                    // for A ≤ 0 and A ≥ 1 (±∞ included) A (1 − A) ≤ 0 and the regressor is 0 either way, at A = 0
+                    // the root is 0, and NaN stays NaN. The same value as the scalar form for every level.
+                    *out = regressor_sqrt(level * (T::one() - level));
                 }
             }
             _ => {
@@ -230,30 +229,42 @@ impl<T: Real> Shape<T> {
     }
 }
 
-/// `sqrt(x)` for the spread regressors: the scalar's own square root with `std` (a hardware instruction on
-/// the hosts), and on `no_std` targets in `f32` three Newton steps from the exponent's half, with the FPU's
-/// division, instead of `libm`'s integer algorithm (about 50 instructions a call on a Cortex-M4F, whose
-/// `vsqrt.f32` a `no_std` build without `unsafe` cannot reach). See [`sqrt_newton`].
+/// `sqrt(max(x, 0))` for the spread regressors (+0 for `x ≤ 0`, NaN for NaN): the scalar's own square root with
+/// `std` (a hardware instruction on the hosts, and a select that vectorises), and on `no_std` targets in `f32`
+/// [`root_f32`], with the FPU's division, instead of `libm`'s integer algorithm (about 50 instructions a call on
+/// a Cortex-M4F, whose `vsqrt.f32` a `no_std` build without `unsafe` cannot reach).
 #[inline(always)]
 fn regressor_sqrt<T: Real>(x: T) -> T {
     #[cfg(not(feature = "std"))]
     if let Some(&x32) = (&x as &dyn core::any::Any).downcast_ref::<f32>() {
-        return T::from_subset(&sqrt_newton(x32));
+        return T::from_subset(&root_f32(x32));
     }
-    x.sqrt()
+    (if x <= T::zero() { T::zero() } else { x }).sqrt()
 }
 
-/// `sqrt(x)` within one unit in the last place for a normal, finite `x > 0` (every other value takes `libm`'s
-/// correctly rounded `sqrtf`): the estimate `2^(e/2)` read off the bits (within 3.5 %), then three Newton steps
-/// `y ← y + (x/y − y)/2`, each squaring the relative error (3.5e-2, 6e-4, 2e-7, then the rounding of the last
-/// step). It gives the correctly rounded root for three inputs in four and is 1 ulp off for the rest
-/// (`sqrt_newton_is_within_one_ulp`).
+/// [`regressor_sqrt`] in `f32` within one unit in the last place: [`newton_steps`] for a normal finite `x > 0`
+/// (one integer test of the bits on the usual path), 0 for `x ≤ 0`, and `libm`'s correctly rounded `sqrtf` for
+/// subnormals, +∞ and NaN. It gives the correctly rounded root for three inputs in four and is 1 ulp off for the
+/// rest (`root_f32_is_within_one_ulp`).
 #[cfg_attr(feature = "std", allow(dead_code))]
 #[inline(always)]
-fn sqrt_newton(x: f32) -> f32 {
-    if !(x >= f32::MIN_POSITIVE && x <= f32::MAX) {
-        return num_traits::Float::sqrt(x);
+fn root_f32(x: f32) -> f32 {
+    // Normal, finite and positive: the bits from f32::MIN_POSITIVE to f32::MAX.
+    if x.to_bits().wrapping_sub(0x0080_0000) < 0x7f00_0000 {
+        newton_steps(x)
+    } else if x <= 0.0 {
+        0.0
+    } else {
+        num_traits::Float::sqrt(x)
     }
+}
+
+/// The root of a normal finite `x > 0`: the estimate `2^(e/2)` read off the bits (within 3.5 %), then three
+/// Newton steps `y ← y + (x/y − y)/2`, each squaring the relative error (3.5e-2, 6e-4, 2e-7, then the rounding
+/// of the last step: within 1 ulp).
+#[cfg_attr(feature = "std", allow(dead_code))]
+#[inline(always)]
+fn newton_steps(x: f32) -> f32 {
     let mut y = f32::from_bits(0x1fbd_1df5 + (x.to_bits() >> 1));
     for _ in 0..3 {
         y += (x / y - y) * 0.5;
@@ -372,12 +383,18 @@ impl<T: Real> LrSet<T> {
     }
 
     /// The degree of membership of `s`, (12).
-    #[inline]
+    #[inline(always)]
     pub fn degree(&self, s: T) -> T {
-        if s <= self.centre {
-            self.shape.eval((self.centre - s) / self.left)
+        let x = if s <= self.centre {
+            (self.centre - s) / self.left
         } else {
-            self.shape.eval((s - self.centre) / self.right)
+            (s - self.centre) / self.right
+        };
+        match self.shape {
+            // The paper's labels (23) without the general shape's dispatch: the value of `eval`, whose |x|² is
+            // x² exactly (and NaN stays NaN).
+            Shape::TypeIII { b } if b == T::lit(2.0) => T::one() / (T::one() + x * x),
+            shape => shape.eval(x),
         }
     }
 }
@@ -481,7 +498,7 @@ impl<T: Real> Membership<T> {
     /// assert!(ps.try_degree(f64::NAN).is_err());
     /// # Ok::<(), nfcore::Error>(())
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn degree(&self, s: T) -> T {
         match *self {
             Membership::Lr(set) => set.degree(s),
@@ -595,7 +612,7 @@ mod tests {
     }
 
     #[test]
-    fn sqrt_newton_is_within_one_ulp() {
+    fn root_f32_is_within_one_ulp() {
         // Every 997th f32 from the smallest normal number up to 4, plus the ends, against the correctly rounded
         // root. Every normal f32 was checked once the same way: at most 1 ulp, 75.0 % exact.
         let (mut exact, mut total) = (0u32, 0u32);
@@ -606,17 +623,19 @@ mod tests {
             .chain([start, end, 0.25_f32.to_bits(), f32::MAX.to_bits()])
         {
             let x = f32::from_bits(bits);
-            let (found, expected) = (sqrt_newton(x), x.sqrt());
-            let ulps = (found.to_bits() as i64 - expected.to_bits() as i64).abs();
+            let (found, expected) = (root_f32(x), x.sqrt());
+            let ulps = (i64::from(found.to_bits()) - i64::from(expected.to_bits())).abs();
             assert!(ulps <= 1, "sqrt({x:e}) = {found:e}, expected {expected:e}");
             exact += u32::from(ulps == 0);
             total += 1;
         }
         assert!(f64::from(exact) > 0.7 * f64::from(total), "{exact} of {total} exact");
-        for x in [0.0_f32, -0.0, 1e-40, f32::INFINITY] {
-            assert_eq!(sqrt_newton(x).to_bits(), x.sqrt().to_bits());
+        // The ends as the std form: 0 for x ≤ 0, the exact root of subnormals and of +∞, NaN for NaN.
+        for x in [0.0_f32, -0.0, -1.0, f32::NEG_INFINITY, 1e-40, f32::INFINITY] {
+            let expected = if x <= 0.0 { 0.0_f32 } else { x.sqrt() };
+            assert_eq!(root_f32(x).to_bits(), expected.to_bits(), "at {x}");
         }
-        assert!(sqrt_newton(-1.0).is_nan() && sqrt_newton(f32::NAN).is_nan());
+        assert!(root_f32(f32::NAN).is_nan());
     }
 
     #[test]

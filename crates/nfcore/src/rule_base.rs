@@ -200,6 +200,16 @@ where
             let Some(grid) = strengths.get_mut(..len * count) else {
                 return;
             };
+            if len == 1 {
+                // The first input (one partial product, 1): each entry is the label's degree times it, the
+                // products below without a loop per block.
+                let partial = grid.first().copied().unwrap_or_else(T::one);
+                for (out, label) in grid.iter_mut().zip(own) {
+                    *out = partial * label.degree(s);
+                }
+                len *= count;
+                continue;
+            }
             let Some((head, tail)) = grid.split_at_mut_checked(len) else {
                 return;
             };
