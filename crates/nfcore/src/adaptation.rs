@@ -124,6 +124,20 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
     outward | (next.abs() > limit)
 }
 
+/// [`step_componentwise`] of a component beyond its bound, `excess = |θ| − bound > 0` (so `|θ| > bound`): the
+/// same value and flag, without the test of the excess.
+#[inline(always)]
+fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, limit: T, dt: T) -> bool {
+    let value = *theta;
+    let outward = value * rate > T::zero();
+    let depth = excess * inverse_layer;
+    let depth = if depth < T::one() { depth } else { T::one() };
+    let rate = if outward { rate * (T::one() - depth) } else { rate };
+    let next = value + dt * rate;
+    *theta = clamp_to_box(next, limit);
+    outward | (next.abs() > limit)
+}
+
 /// `value` clamped to `[−limit, limit]` as two selects, written so that NaN lands on `−limit`: whatever reaches
 /// it, a parameter leaves the update inside the widened box. Each select is the form of `maxpd`/`minpd` (a strict
 /// comparison, the second operand on NaN), so the loops vectorise as before.
@@ -199,14 +213,27 @@ fn step_column_pair<T: Real>(
         // Some component lies beyond its bound: those take the projected form, every other one the plain step
         // (|θ_k| ≤ bound, so it does not move outward and |θ_k + Δt rate| ≤ reach ≤ bound + ε*), the value the
         // projected form computes for it. The usual case once a column has left M: a few components outside.
+        // On `no_std` targets (no vector unit) the components that were inside are tested only when none of the
+        // others still lies outside, in a second pass: a step of the pendulum's column of spreads with ten
+        // components beyond its bound costs 110 instructions less on a Cortex-M4F. On the hosts, where a
+        // component at its bound brings the column back inside often, the test stays in the loop (the second
+        // pass cost 117 instructions a pendulum step on x86-64).
         let inverse_layer = T::one() / layer;
+        let test_all = cfg!(feature = "std");
         for (value, rate) in values.iter_mut().zip(rates) {
-            if value.abs() <= bound {
-                *value += dt * rate;
+            let excess = value.abs() - bound;
+            let outside_before = excess > T::zero();
+            if outside_before {
+                projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
             } else {
-                projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+                *value += dt * rate;
             }
-            outside += usize::from(value.abs() > bound);
+            if test_all || outside_before {
+                outside += usize::from(value.abs() > bound);
+            }
+        }
+        if !test_all && outside == 0 {
+            outside = values.iter().filter(|v| v.abs() > bound).count();
         }
         if let Some(mirror) = mirror {
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
@@ -409,7 +436,7 @@ where
         } else {
             // A firing strength is at most 1, so |k a_j| ≤ |k|.
             let k = gain_c * sigma;
-            let rates = a.iter().map(|&aj| k * aj);
+            let rates = a.iter().map(move |&aj| k * aj);
             let flag = inside.centres.get_mut(i);
             projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.centres, layer, dt));
         }
@@ -424,7 +451,7 @@ where
                 // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a
                 // bound (TYPE II and III, b < 1) the column always takes the projected form.
                 let k = gain_a * sigma;
-                let rates = s.iter().map(|&sj| k * sj);
+                let rates = s.iter().map(move |&sj| k * sj);
                 let rate_bound = d
                     .shape
                     .spread_regressor_bound()
@@ -459,7 +486,7 @@ where
                     }
                 } else {
                     let k = g_ij * u_j * s_i;
-                    let rates = a_i.iter().map(|&a| k * a);
+                    let rates = a_i.iter().map(move |&a| k * a);
                     let flag = inside.credits.get_mut((i, j));
                     projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.credits, layer, dt));
                 }
@@ -482,7 +509,7 @@ where
                 }
             } else {
                 let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
-                let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
+                let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
                 let rate_bound = k_ij.abs() + k_ji.abs();
                 if let Some(flag) = inside.credits.get_mut((i, j)) {
                     let (bound, mirror) = (b.credits, Some(mirror));

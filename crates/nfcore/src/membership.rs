@@ -385,11 +385,13 @@ impl<T: Real> LrSet<T> {
     /// The degree of membership of `s`, (12).
     #[inline(always)]
     pub fn degree(&self, s: T) -> T {
-        let x = if s <= self.centre {
-            (self.centre - s) / self.left
+        // One division: the side's distance and spread chosen first.
+        let (distance, spread) = if s <= self.centre {
+            (self.centre - s, self.left)
         } else {
-            (s - self.centre) / self.right
+            (s - self.centre, self.right)
         };
+        let x = distance / spread;
         match self.shape {
             // The paper's labels (23) without the general shape's dispatch: the value of `eval`, whose |x|² is
             // x² exactly (and NaN stays NaN).
