@@ -125,7 +125,8 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
 }
 
 /// [`step_componentwise`] of a component beyond its bound, `excess = |θ| − bound > 0` (so `|θ| > bound`): the
-/// same value and flag, without the test of the excess.
+/// same value and flag, without the test of the excess, and the clamp taken only when the step leaves the
+/// widened box (or is NaN, which the clamp puts on `−limit` as before).
 #[inline(always)]
 fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, limit: T, dt: T) -> bool {
     let value = *theta;
@@ -134,8 +135,14 @@ fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, li
     let depth = if depth < T::one() { depth } else { T::one() };
     let rate = if outward { rate * (T::one() - depth) } else { rate };
     let next = value + dt * rate;
-    *theta = clamp_to_box(next, limit);
-    outward | (next.abs() > limit)
+    if next.abs() <= limit {
+        // Inside [−limit, limit] the clamp is the identity.
+        *theta = next;
+        outward
+    } else {
+        *theta = clamp_to_box(next, limit);
+        outward | (next.abs() > limit)
+    }
 }
 
 /// `value` clamped to `[−limit, limit]` as two selects, written so that NaN lands on `−limit`: whatever reaches
