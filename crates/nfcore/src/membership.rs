@@ -502,6 +502,10 @@ impl<T: Real> Membership<T> {
     /// ```
     #[inline(always)]
     pub fn degree(&self, s: T) -> T {
+        // The paper's and every LR label first, read in place.
+        if let Membership::Lr(set) = self {
+            return set.degree(s);
+        }
         match *self {
             Membership::Lr(set) => set.degree(s),
             Membership::Gaussian { centre, width } => {
