@@ -25,6 +25,8 @@ FUNCTION = re.compile(r"^([0-9a-f]+) <(.+)>:$")
 INSTRUCTION = re.compile(r"^\s+([0-9a-f]+):\s+(\S+)\s*(.*)$")
 TARGET = re.compile(r"0x([0-9a-f]+) <(.+?)(?:\+0x([0-9a-f]+))?>")
 LINE = re.compile(r"^; (/\S+?):(\d+)$")
+# `llvm-objdump -t`: address, flags, section, size, name.
+SYMBOL = re.compile(r"^([0-9a-f]+)\s.*\sF\s+\S+\s+([0-9a-f]+)\s")
 HANDLER = "rust_begin_unwind"
 REPOSITORY = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -35,16 +37,33 @@ def objdump_path():
     return os.path.join(sysroot.strip(), "lib", "rustlib", host.group(1), "bin", "llvm-objdump")
 
 
+def sizes(objdump, elf):
+    """The size of every function symbol, by its address (Thumb's mode bit cleared)."""
+    text = subprocess.run([objdump, "-t", elf], capture_output=True, text=True, check=True).stdout
+    found = {}
+    for row in text.splitlines():
+        match = SYMBOL.match(row)
+        if match:
+            found[int(match.group(1), 16) & ~1] = int(match.group(2), 16)
+    return found
+
+
 def disassemble(objdump, elf):
-    """Functions as {name: [(address, mnemonic, operands, innermost line, innermost repository line)]}."""
+    """Functions as {name: [(address, mnemonic, operands, innermost line, innermost repository line)]}.
+
+    A function ends where its symbol's size says: the padding after it (Thumb's 0xd4d4 decodes as a `bmi`) is not
+    one of its instructions."""
     text = subprocess.run(
         [objdump, "-d", "-l", "--demangle", "--no-show-raw-insn", elf], capture_output=True, text=True, check=True
     ).stdout
-    functions, current, line, own = {}, None, None, None
+    extent = sizes(objdump, elf)
+    functions, current, line, own, end = {}, None, None, None, None
     for row in text.splitlines():
         match = FUNCTION.match(row)
         if match:
             current, line, own = match.group(2), None, None
+            start = int(match.group(1), 16)
+            end = start + extent[start] if extent.get(start) else None
             functions[current] = []
             continue
         match = LINE.match(row)
@@ -56,7 +75,9 @@ def disassemble(objdump, elf):
             continue
         match = INSTRUCTION.match(row)
         if match and current is not None:
-            functions[current].append((int(match.group(1), 16), match.group(2), match.group(3), line, own))
+            address = int(match.group(1), 16)
+            if end is None or address < end:
+                functions[current].append((address, match.group(2), match.group(3), line, own))
     return functions
 
 

@@ -229,13 +229,14 @@ impl<T: Real> Shape<T> {
     }
 }
 
-/// `sqrt(max(x, 0))` for the spread regressors (+0 for `x ≤ 0`, NaN for NaN): the scalar's own square root with
-/// `std` (a hardware instruction on the hosts, and a select that vectorises), and on `no_std` targets in `f32`
-/// [`root_f32`], with the FPU's division, instead of `libm`'s integer algorithm (about 50 instructions a call on
-/// a Cortex-M4F, whose `vsqrt.f32` a `no_std` build without `unsafe` cannot reach).
+/// `sqrt(max(x, 0))` for the spread regressors s_i of (25) (+0 for `x ≤ 0`, NaN for NaN): the scalar's own square
+/// root with `std` (a hardware instruction on the hosts, and a select that vectorises), and on `no_std` targets
+/// with a hard-float ABI (an FPU: the Cortex-M4F) in `f32` [`root_f32`], with the FPU's division, instead of
+/// `libm`'s integer algorithm (about 50 instructions a call on a Cortex-M4F, whose `vsqrt.f32` a `no_std` build
+/// without `unsafe` cannot reach). Without an FPU (the Cortex-M3) a division is a library call and `libm` stays.
 #[inline(always)]
 fn regressor_sqrt<T: Real>(x: T) -> T {
-    #[cfg(not(feature = "std"))]
+    #[cfg(all(not(feature = "std"), target_abi = "eabihf"))]
     if let Some(&x32) = (&x as &dyn core::any::Any).downcast_ref::<f32>() {
         return T::from_subset(&root_f32(x32));
     }
@@ -246,7 +247,7 @@ fn regressor_sqrt<T: Real>(x: T) -> T {
 /// (one integer test of the bits on the usual path), 0 for `x ≤ 0`, and `libm`'s correctly rounded `sqrtf` for
 /// subnormals, +∞ and NaN. It gives the correctly rounded root for three inputs in four and is 1 ulp off for the
 /// rest (`root_f32_is_within_one_ulp`).
-#[cfg_attr(feature = "std", allow(dead_code))]
+#[cfg_attr(any(feature = "std", not(target_abi = "eabihf")), allow(dead_code))]
 #[inline(always)]
 fn root_f32(x: f32) -> f32 {
     // Normal, finite and positive: the bits from f32::MIN_POSITIVE to f32::MAX.
@@ -262,7 +263,7 @@ fn root_f32(x: f32) -> f32 {
 /// The root of a normal finite `x > 0`: the estimate `2^(e/2)` read off the bits (within 3.5 %), then three
 /// Newton steps `y ← y + (x/y − y)/2`, each squaring the relative error (3.5e-2, 6e-4, 2e-7, then the rounding
 /// of the last step: within 1 ulp).
-#[cfg_attr(feature = "std", allow(dead_code))]
+#[cfg_attr(any(feature = "std", not(target_abi = "eabihf")), allow(dead_code))]
 #[inline(always)]
 fn newton_steps(x: f32) -> f32 {
     let mut y = f32::from_bits(0x1fbd_1df5 + (x.to_bits() >> 1));
