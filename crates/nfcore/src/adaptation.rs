@@ -225,23 +225,7 @@ fn step_column_pair<T: Real>(
         // components beyond its bound costs 110 instructions less on a Cortex-M4F. On the hosts, where a
         // component at its bound brings the column back inside often, the test stays in the loop (the second
         // pass cost 117 instructions a pendulum step on x86-64).
-        let inverse_layer = T::one() / layer;
-        let test_all = cfg!(feature = "std");
-        for (value, rate) in values.iter_mut().zip(rates) {
-            let excess = value.abs() - bound;
-            let outside_before = excess > T::zero();
-            if outside_before {
-                projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
-            } else {
-                *value += dt * rate;
-            }
-            if test_all || outside_before {
-                outside += usize::from(value.abs() > bound);
-            }
-        }
-        if !test_all && outside == 0 {
-            outside = values.iter().filter(|v| v.abs() > bound).count();
-        }
+        (projected, outside) = step_partly_outside(values, rates, bound, layer, dt, cfg!(feature = "std"));
         if let Some(mirror) = mirror {
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
@@ -272,6 +256,40 @@ fn step_column_pair<T: Real>(
     }
     *inside = outside == 0;
     projected
+}
+
+/// The column step of [`step_column_pair`] for a column with components beyond its bound and rates that cannot
+/// carry any other past `bound + ε*`: returns how many components the projection changed and how many end outside
+/// the bound. `test_all` tests every component's end in the loop; without it only those that were beyond the
+/// bound are, and the others only when none of those still is (the second count is then zero exactly when no
+/// component ends outside, which is all the column's flag needs).
+#[inline(always)]
+fn step_partly_outside<T: Real>(
+    values: &mut [T],
+    rates: impl Iterator<Item = T>,
+    bound: T,
+    layer: T,
+    dt: T,
+    test_all: bool,
+) -> (usize, usize) {
+    let (limit, inverse_layer) = (bound + layer, T::one() / layer);
+    let (mut projected, mut outside) = (0, 0);
+    for (value, rate) in values.iter_mut().zip(rates) {
+        let excess = value.abs() - bound;
+        let outside_before = excess > T::zero();
+        if outside_before {
+            projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
+        } else {
+            *value += dt * rate;
+        }
+        if test_all || outside_before {
+            outside += usize::from(value.abs() > bound);
+        }
+    }
+    if !test_all && outside == 0 {
+        outside = values.iter().filter(|v| v.abs() > bound).count();
+    }
+    (projected, outside)
 }
 
 /// Which columns of θ lie wholly inside the box M (every `|θ_k|` at most its bound, ε* not counted), for the
@@ -741,6 +759,23 @@ mod tests {
             assert_eq!(found, expected);
             assert_eq!(counted, count);
             assert_eq!(inside, expected.iter().all(|v| v.abs() <= bound));
+            // Both forms of the test of the ends (the hosts' and the no_std targets').
+            for test_all in [false, true] {
+                let mut again = start.clone();
+                let (counted, outside) =
+                    step_partly_outside(&mut again, rates.iter().copied(), bound, layer, dt, test_all);
+                if start.iter().any(|v| v.abs() > bound)
+                    && (bound + dt * k.abs()) * (1.0 + 16.0 * f64::EPSILON) <= limit
+                {
+                    assert_eq!(again, expected);
+                    assert_eq!(counted, count);
+                    let ends_outside = expected.iter().filter(|v| v.abs() > bound).count();
+                    assert_eq!(outside == 0, ends_outside == 0);
+                    if test_all {
+                        assert_eq!(outside, ends_outside);
+                    }
+                }
+            }
         }
     }
 
