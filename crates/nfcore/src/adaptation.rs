@@ -124,6 +124,27 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
     outward | (next.abs() > limit)
 }
 
+/// [`step_componentwise`] of a component beyond its bound, `excess = |θ| − bound > 0` (so `|θ| > bound`): the
+/// same value and flag, without the test of the excess, and the clamp taken only when the step leaves the
+/// widened box (or is NaN, which the clamp puts on `−limit` as before).
+#[inline(always)]
+fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, limit: T, dt: T) -> bool {
+    let value = *theta;
+    let outward = value * rate > T::zero();
+    let depth = excess * inverse_layer;
+    let depth = if depth < T::one() { depth } else { T::one() };
+    let rate = if outward { rate * (T::one() - depth) } else { rate };
+    let next = value + dt * rate;
+    if next.abs() <= limit {
+        // Inside [−limit, limit] the clamp is the identity.
+        *theta = next;
+        outward
+    } else {
+        *theta = clamp_to_box(next, limit);
+        outward | (next.abs() > limit)
+    }
+}
+
 /// `value` clamped to `[−limit, limit]` as two selects, written so that NaN lands on `−limit`: whatever reaches
 /// it, a parameter leaves the update inside the widened box. Each select is the form of `maxpd`/`minpd` (a strict
 /// comparison, the second operand on NaN), so the loops vectorise as before.
@@ -173,7 +194,8 @@ fn step_column_pair<T: Real>(
 ) -> usize {
     let limit = bound + layer;
     // The margin covers the rounding of each rate (a sum of at most two products), of the step and of this test.
-    let reach = (*top + dt * rate_bound) * (T::one() + T::lit(16.0) * T::default_epsilon());
+    let margin = T::one() + T::lit(16.0) * T::default_epsilon();
+    let reach = (*top + dt * rate_bound) * margin;
     let slack = slack_level(bound);
     // How many components end outside the box and above the slack level: counts (an `|=` of comparisons
     // vectorises worse, a maximum of |θ_k| not at all).
@@ -219,11 +241,40 @@ fn step_column_pair<T: Real>(
                 }
             }
         }
+    } else if (bound + dt * rate_bound) * margin <= limit {
+        // Some component may lie beyond its bound (`top > bound`, as `reach ≤ limit` would hold otherwise): those
+        // take the projected form, every other one the plain step (|θ_k| ≤ bound, so it does not move outward and
+        // |θ_k + Δt rate| ≤ (bound + Δt rate bound)(1 + 16ε) ≤ bound + ε*), the value the
+        // projected form computes for it. The usual case once a column has left M: a few components outside.
+        // On `no_std` targets (no vector unit) the components that were inside are tested only when none of the
+        // others still lies outside, in a second pass: a step of the pendulum's column of spreads with ten
+        // components beyond its bound costs 110 instructions less on a Cortex-M4F. On the hosts, where a
+        // component at its bound brings the column back inside often, the test stays in the loop (the second
+        // pass cost 117 instructions a pendulum step on x86-64).
+        (projected, outside) = step_partly_outside(values, rates, bound, layer, dt, cfg!(feature = "std"));
+        // Not tested against the slack level: a column back inside is tested again by its next step.
+        above = 1;
+        if let Some(mirror) = mirror {
+            for (other, &value) in mirror.iter_mut().zip(values.iter()) {
+                *other = value;
+            }
+        }
     } else {
-        let inverse_layer = T::one() / layer;
-        for (value, rate) in values.iter_mut().zip(rates) {
-            projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
-            outside += usize::from(value.abs() > bound);
+        if *top <= bound {
+            // |θ_k| ≤ top ≤ bound: no component lies beyond its bound, so none moves outward and the projection is the
+            // identity; only the clamp can act. The projected form's values and count, without its other tests.
+            for (value, rate) in values.iter_mut().zip(rates) {
+                let next = *value + dt * rate;
+                *value = clamp_to_box(next, limit);
+                projected += usize::from(next.abs() > limit);
+                outside += usize::from(value.abs() > bound);
+            }
+        } else {
+            let inverse_layer = T::one() / layer;
+            for (value, rate) in values.iter_mut().zip(rates) {
+                projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+                outside += usize::from(value.abs() > bound);
+            }
         }
         // Not tested against the slack level (a column at the box's edge would pay for it on every step): the
         // next step tests the column again if it is inside.
@@ -240,6 +291,40 @@ fn step_column_pair<T: Real>(
         _ => unknown_top(),
     };
     projected
+}
+
+/// The column step of [`step_column_pair`] for a column with components beyond its bound and rates that cannot
+/// carry any other past `bound + ε*`: returns how many components the projection changed and how many end outside
+/// the bound. `test_all` tests every component's end in the loop; without it only those that were beyond the
+/// bound are, and the others only when none of those still is (the second count is then zero exactly when no
+/// component ends outside, which is all the column's flag needs).
+#[inline(always)]
+fn step_partly_outside<T: Real>(
+    values: &mut [T],
+    rates: impl Iterator<Item = T>,
+    bound: T,
+    layer: T,
+    dt: T,
+    test_all: bool,
+) -> (usize, usize) {
+    let (limit, inverse_layer) = (bound + layer, T::one() / layer);
+    let (mut projected, mut outside) = (0, 0);
+    for (value, rate) in values.iter_mut().zip(rates) {
+        let excess = value.abs() - bound;
+        let outside_before = excess > T::zero();
+        if outside_before {
+            projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
+        } else {
+            *value += dt * rate;
+        }
+        if test_all || outside_before {
+            outside += usize::from(value.abs() > bound);
+        }
+    }
+    if !test_all && outside == 0 {
+        outside = values.iter().filter(|v| v.abs() > bound).count();
+    }
+    (projected, outside)
 }
 
 /// The level below the bound that a column's components are tested against when they are tested: a column whose
@@ -426,7 +511,7 @@ where
         } else {
             // A firing strength is at most 1, so |k a_j| ≤ |k|.
             let k = gain_c * sigma;
-            let rates = a.iter().map(|&aj| k * aj);
+            let rates = a.iter().map(move |&aj| k * aj);
             let flag = inside.centres.get_mut(i);
             projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.centres, layer, dt));
         }
@@ -438,14 +523,17 @@ where
                     projected += radial_step(value, rate - factor * *value, limit_a, dt);
                 }
             } else {
-                // The spread regressor has no bound for every shape (TYPE III, b < 1): no rate bound is
-                // claimed, and the column always takes the projected form.
+                // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a
+                // bound (TYPE II and III, b < 1) the column always takes the projected form.
                 let k = gain_a * sigma;
-                let rates = s.iter().map(|&sj| k * sj);
-                let unbounded = T::max_value().unwrap_or_else(T::one);
+                let rates = s.iter().map(move |&sj| k * sj);
+                let rate_bound = d
+                    .shape
+                    .spread_regressor_bound()
+                    .map_or_else(|| T::max_value().unwrap_or_else(T::one), |s_max| k.abs() * s_max);
                 let flag = inside.spreads.get_mut(i);
                 projected += flag.map_or(0, |f| {
-                    step_column(spread_values, rates, unbounded, f, b.spreads, layer, dt)
+                    step_column(spread_values, rates, rate_bound, f, b.spreads, layer, dt)
                 });
             }
         }
@@ -473,7 +561,7 @@ where
                     }
                 } else {
                     let k = g_ij * u_j * s_i;
-                    let rates = a_i.iter().map(|&a| k * a);
+                    let rates = a_i.iter().map(move |&a| k * a);
                     let flag = inside.credits.get_mut((i, j));
                     projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.credits, layer, dt));
                 }
@@ -496,7 +584,7 @@ where
                 }
             } else {
                 let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
-                let rates = a_i.iter().zip(a_j).map(|(&a, &aj)| k_ij * a + k_ji * aj);
+                let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
                 let rate_bound = k_ij.abs() + k_ji.abs();
                 if let Some(flag) = inside.credits.get_mut((i, j)) {
                     let (bound, mirror) = (b.credits, Some(mirror));
@@ -687,6 +775,76 @@ mod tests {
                 assert_eq!(forced <= bound, plain.iter().all(|v| v.abs() <= bound));
             }
         }
+    }
+
+    #[test]
+    fn a_column_partly_outside_projects_only_its_components_outside() {
+        // Columns with components beyond the bound (some in the boundary layer, some past it) and rates within
+        // the bound: each path of `step_column` against the projected form component by component, bit for bit.
+        let (bound, layer, dt) = (2.0, 0.05, 1e-3);
+        let limit = bound + layer;
+        for seed in 0..200u32 {
+            let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
+            let start: Vec<f64> = (0..37).map(|k| (bound + 0.1) * value(k)).collect();
+            let scale = if seed % 2 == 0 { 40.0 } else { 400.0 };
+            let k = scale * value(99);
+            let rates: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
+            let mut found = start.clone();
+            let mut top = start.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let counted = step_column(&mut found, rates.iter().copied(), k.abs(), &mut top, bound, layer, dt);
+            let mut expected = start.clone();
+            let mut count = 0;
+            for (v, &rate) in expected.iter_mut().zip(&rates) {
+                count += usize::from(step_componentwise(v, rate, bound, 1.0 / layer, limit, dt));
+            }
+            assert_eq!(found, expected);
+            assert_eq!(counted, count);
+            assert_eq!(top <= bound, expected.iter().all(|v| v.abs() <= bound));
+            assert!(expected.iter().all(|v| v.abs() <= top));
+            // Both forms of the test of the ends (the hosts' and the no_std targets').
+            for test_all in [false, true] {
+                let mut again = start.clone();
+                let (counted, outside) =
+                    step_partly_outside(&mut again, rates.iter().copied(), bound, layer, dt, test_all);
+                if start.iter().any(|v| v.abs() > bound)
+                    && (bound + dt * k.abs()) * (1.0 + 16.0 * f64::EPSILON) <= limit
+                {
+                    assert_eq!(again, expected);
+                    assert_eq!(counted, count);
+                    let ends_outside = expected.iter().filter(|v| v.abs() > bound).count();
+                    assert_eq!(outside == 0, ends_outside == 0);
+                    if test_all {
+                        assert_eq!(outside, ends_outside);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_column_inside_the_box_is_only_clamped() {
+        // Columns inside the box with rates that carry some components past M + ε* (no rate bound claimed): the
+        // clamped Euler step (taken when the column is known inside) and the projected form (forced by an
+        // unknown `top`) agree bit for bit, in the values, the count and the columns inside after the step.
+        let (bound, layer, dt) = (2.0, 0.05, 1e-3);
+        let mut clamped_somewhere = false;
+        for seed in 0..200u32 {
+            let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
+            let start: Vec<f64> = (0..37).map(|k| bound * value(k)).collect();
+            let rates: Vec<f64> = (0..37).map(|j| 400.0 * value(j + 50)).collect();
+            let (mut clamped, mut projected) = (start.clone(), start.clone());
+            let (mut top_clamped, mut top_projected) = (start.iter().fold(0.0_f64, |m, v| m.max(v.abs())), f64::MAX);
+            let unbounded = f64::MAX;
+            let rates = || rates.iter().copied();
+            let counted = step_column(&mut clamped, rates(), unbounded, &mut top_clamped, bound, layer, dt);
+            let expected = step_column(&mut projected, rates(), unbounded, &mut top_projected, bound, layer, dt);
+            assert_eq!(counted, expected);
+            assert_eq!(clamped, projected);
+            assert_eq!(top_clamped <= bound, top_projected <= bound);
+            assert!(clamped.iter().all(|v| v.abs() <= top_clamped));
+            clamped_somewhere |= counted > 0;
+        }
+        assert!(clamped_somewhere);
     }
 
     #[test]
