@@ -411,16 +411,7 @@ impl Controller {
     #[new]
     #[pyo3(signature = (design, parameters = None))]
     fn new(design: &Bound<'_, PyAny>, parameters: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let design = design
-            .cast::<Design>()
-            .map_err(|_| convert::wrong_type("design", "a Design", design))?;
-        let core_design = design.get();
-        let parameters = match parameters {
-            Some(p) => instance::<Parameters>(p, "parameters")?,
-            None => Parameters::initial_for(core_design),
-        };
-        let core = from_core_named(sized::core(&core_design.0, parameters.0), "parameters")?;
-        Ok(Self::with_core(design.clone().unbind(), core))
+        Self::sized_from(design, parameters, sized::core)
     }
 
     /// The design.
@@ -1097,6 +1088,25 @@ impl Controller {
         }
     }
 
+    /// The constructors' common part: `design` and `parameters` (the design's initial ones if `None`) checked
+    /// and handed to `build`, which chooses the sizes.
+    fn sized_from(
+        design: &Bound<'_, PyAny>,
+        parameters: Option<&Bound<'_, PyAny>>,
+        build: fn(&sized::DynDesign, sized::DynParameters) -> nfcore::Result<Box<dyn Core>>,
+    ) -> PyResult<Self> {
+        let design = design
+            .cast::<Design>()
+            .map_err(|_| convert::wrong_type("design", "a Design", design))?;
+        let core_design = design.get();
+        let parameters = match parameters {
+            Some(p) => instance::<Parameters>(p, "parameters")?,
+            None => Parameters::initial_for(core_design),
+        };
+        let core = from_core_named(build(&core_design.0, parameters.0), "parameters")?;
+        Ok(Self::with_core(design.clone().unbind(), core))
+    }
+
     /// The controller of `design` from `parameters`, frozen or not: for setups built in Rust.
     pub(crate) fn from_parts(
         py: Python<'_>,
@@ -1145,16 +1155,7 @@ impl Controller {
     #[staticmethod]
     #[pyo3(signature = (design, parameters = None))]
     fn _runtime_sized(design: &Bound<'_, PyAny>, parameters: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let design = design
-            .cast::<Design>()
-            .map_err(|_| convert::wrong_type("design", "a Design", design))?;
-        let core_design = design.get();
-        let parameters = match parameters {
-            Some(p) => instance::<Parameters>(p, "parameters")?,
-            None => Parameters::initial_for(core_design),
-        };
-        let core = from_core_named(sized::dyn_core(&core_design.0, parameters.0), "parameters")?;
-        Ok(Self::with_core(design.clone().unbind(), core))
+        Self::sized_from(design, parameters, sized::dyn_core)
     }
 }
 
