@@ -616,6 +616,11 @@ mod tests {
             let strongest = (0..RULES).max_by(|&i, &j| weights[i].total_cmp(&weights[j])).unwrap();
             let runner_up = (0..RULES).filter(|&j| j != strongest).map(|j| weights[j]).fold(0.0, f64::max);
             prop_assume!(weights[strongest] > runner_up * (1.0 + 1e-9));
+            // The mean of maxima is the α-cut's midpoint only while the cut lies on the grid: heavy-tailed
+            // shapes (TYPE III, b = 1) fired weakly give cuts wider than the grid.
+            let (c, beta, a) = (params.centres[strongest], params.beta[strongest], strengths[strongest]);
+            let reach = beta * shape.inverse(a.min(1.0));
+            prop_assume!(c - reach * params.left[strongest] > grid.lo() && c + reach * params.right[strongest] < grid.hi());
             let location = system.lmom_location(strongest, strengths[strongest]).unwrap();
             prop_assert!((u - location).abs() <= grid.resolution(), "{u} vs {location}");
         }
