@@ -464,19 +464,17 @@ where
     DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
 {
     let d = design;
+    check_rates(d, signals)?;
+    if d.projection != Projection::Radial {
+        return Ok(update_componentwise(d, theta, signals, inside, dt));
+    }
     let n = d.subsystems();
     let m = d.rules();
     let b = d.bounds;
     let gains = &d.gains;
-    let is_radial = d.projection == Projection::Radial;
     let column = |i: usize| strength_column(d.shared, i);
     let (strengths, spreads) = (signals.strengths, signals.spreads);
-    let mut projected = 0;
-
-    check_rates(d, signals)?;
-    if is_radial {
-        projected += radial_factors(d, theta, signals, radial)?;
-    }
+    let mut projected = radial_factors(d, theta, signals, radial)?;
     // Radial steps are clamped to the widened box too (the continuous-time projection keeps θ near M; a
     // discrete step can overshoot).
     let (limit_c, limit_a, limit_w) = (
@@ -486,7 +484,6 @@ where
     );
 
     // θc and θa, column by column over slices (no per-entry index checks, so the loops vectorise).
-    let layer = b.boundary_layer;
     let per_subsystem = signals
         .sigma
         .iter()
@@ -503,44 +500,21 @@ where
         };
         let a = layer_column(strengths, m, column(i));
         let gain_c = centre_gain(gain_c);
-        if is_radial {
-            for (value, &aj) in values.iter_mut().zip(a) {
-                let rate = gain_c * aj * sigma;
-                projected += radial_step(value, rate - factor * *value, limit_c, dt);
-            }
-        } else {
-            // A firing strength is at most 1, so |k a_j| ≤ |k|.
-            let k = gain_c * sigma;
-            let rates = a.iter().map(move |&aj| k * aj);
-            let flag = inside.centres.get_mut(i);
-            projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.centres, layer, dt));
+        for (value, &aj) in values.iter_mut().zip(a) {
+            let rate = gain_c * aj * sigma;
+            projected += radial_step(value, rate - factor * *value, limit_c, dt);
         }
         if d.adapt_spreads {
             let s = layer_column(spreads, m, column(i));
-            if is_radial {
-                for (value, &sj) in spread_values.iter_mut().zip(s) {
-                    let rate = gain_a * sj * sigma;
-                    projected += radial_step(value, rate - factor * *value, limit_a, dt);
-                }
-            } else {
-                // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a
-                // bound (TYPE II and III, b < 1) the column always takes the projected form.
-                let k = gain_a * sigma;
-                let rates = s.iter().map(move |&sj| k * sj);
-                let rate_bound = d
-                    .shape
-                    .spread_regressor_bound()
-                    .map_or_else(|| T::max_value().unwrap_or_else(T::one), |s_max| k.abs() * s_max);
-                let flag = inside.spreads.get_mut(i);
-                projected += flag.map_or(0, |f| {
-                    step_column(spread_values, rates, rate_bound, f, b.spreads, layer, dt)
-                });
+            for (value, &sj) in spread_values.iter_mut().zip(s) {
+                let rate = gain_a * sj * sigma;
+                projected += radial_step(value, rate - factor * *value, limit_a, dt);
             }
         }
     }
 
-    // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i. In the symmetric variant (39) the pair (i, j),
-    // (j, i) takes the mean of both rates, computed once and written to both, so ω_ij = ω_ji bit for bit.
+    // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i, less the radial correction; in the symmetric
+    // variant (39) the mean of the rates of ω_ij and ω_ji, written to both.
     let at = |v: &OVector<T, N>, i: usize| v.get(i).copied().unwrap_or_else(T::zero);
     let gain = |i: usize, j: usize| gains.credits.get((i, j)).copied().unwrap_or_else(T::zero);
     let (u, sigma) = (signals.u, signals.sigma);
@@ -554,16 +528,9 @@ where
                 let Some(values) = theta.omega.as_mut_slice().get_mut(own * m..(own + 1) * m) else {
                     continue;
                 };
-                if is_radial {
-                    for (value, &a) in values.iter_mut().zip(a_i) {
-                        let rate = g_ij * a * u_j * s_i - f_i * *value;
-                        projected += radial_step(value, rate, limit_w, dt);
-                    }
-                } else {
-                    let k = g_ij * u_j * s_i;
-                    let rates = a_i.iter().map(move |&a| k * a);
-                    let flag = inside.credits.get_mut((i, j));
-                    projected += flag.map_or(0, |f| step_column(values, rates, k.abs(), f, b.credits, layer, dt));
+                for (value, &a) in values.iter_mut().zip(a_i) {
+                    let rate = g_ij * a * u_j * s_i - f_i * *value;
+                    projected += radial_step(value, rate, limit_w, dt);
                 }
                 continue;
             }
@@ -577,24 +544,9 @@ where
             let a_j = layer_column(strengths, m, column(j));
             let (g_ji, u_i, s_j, f_j) = (gain(j, i), at(u, i), at(sigma, j), at(radial, j));
             let half = T::lit(0.5);
-            if is_radial {
-                for (((value, &other), &a), &aj) in values.iter_mut().zip(mirror.iter()).zip(a_i).zip(a_j) {
-                    let rate = ((g_ij * a * u_j * s_i - f_i * *value) + (g_ji * aj * u_i * s_j - f_j * other)) * half;
-                    projected += radial_step(value, rate, limit_w, dt);
-                }
-            } else {
-                let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
-                let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
-                let rate_bound = k_ij.abs() + k_ji.abs();
-                if let Some(flag) = inside.credits.get_mut((i, j)) {
-                    let (bound, mirror) = (b.credits, Some(mirror));
-                    projected += step_column_pair(values, mirror, rates, rate_bound, flag, bound, layer, dt);
-                    let flag = *flag;
-                    if let Some(mirrored) = inside.credits.get_mut((j, i)) {
-                        *mirrored = flag;
-                    }
-                }
-                continue;
+            for (((value, &other), &a), &aj) in values.iter_mut().zip(mirror.iter()).zip(a_i).zip(a_j) {
+                let rate = ((g_ij * a * u_j * s_i - f_i * *value) + (g_ji * aj * u_i * s_j - f_j * other)) * half;
+                projected += radial_step(value, rate, limit_w, dt);
             }
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
@@ -602,6 +554,117 @@ where
         }
     }
     Ok(projected)
+}
+
+/// The component-wise form of [`update`]: each column of θc, θa and ω stepped by [`step_column`] (the pair
+/// ω_ij, ω_ji of the symmetric variant by [`step_column_pair`]), the same operations in the same order as the
+/// radial form's loops with the projection component-wise. Reads the gains, signals and column bounds as slices
+/// indexed directly: nalgebra's iterators over the `n`-vectors and `n × n` matrices kept the robot's step
+/// (1 280 components, five columns) at some 1 200 instructions of bookkeeping besides its 1 800 of Euler steps.
+#[inline(always)]
+fn update_componentwise<T, N, P, K, L, M>(
+    d: &Design<T, N, P, K, L, M>,
+    theta: &mut Parameters<T, N, M>,
+    signals: &Signals<'_, T, N>,
+    inside: &mut Inside<T, N>,
+    dt: T,
+) -> usize
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    let (n, m, b) = (d.subsystems(), d.rules(), d.bounds);
+    let layer = b.boundary_layer;
+    let gains = &d.gains;
+    let (gain_c, gain_a, gain_w) = (gains.centres.as_slice(), gains.spreads.as_slice(), gains.credits.as_slice());
+    let (sigma, u) = (signals.sigma.as_slice(), signals.u.as_slice());
+    let column = |i: usize| layer_column(signals.strengths, m, strength_column(d.shared, i));
+    let at = |v: &[T], k: usize| v.get(k).copied().unwrap_or_else(T::zero);
+    let mut projected = 0;
+
+    // θc and θa, column by column.
+    let (centres, spreads) = (theta.theta_c.as_mut_slice(), theta.theta_a.as_mut_slice());
+    let (top_c, top_a) = (inside.centres.as_mut_slice(), inside.spreads.as_mut_slice());
+    for i in 0..n {
+        let (Some(values), Some(spread_values)) = (
+            centres.get_mut(i * m..(i + 1) * m),
+            spreads.get_mut(i * m..(i + 1) * m),
+        ) else {
+            continue;
+        };
+        let s_i = at(sigma, i);
+        // A firing strength is at most 1, so |k a_j| ≤ |k|.
+        let k = centre_gain(at(gain_c, i)) * s_i;
+        let rates = column(i).iter().map(move |&aj| k * aj);
+        if let Some(top) = top_c.get_mut(i) {
+            projected += step_column(values, rates, k.abs(), top, b.centres, layer, dt);
+        }
+        if d.adapt_spreads {
+            // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a bound
+            // (TYPE II and III, b < 1) the column always takes the projected form.
+            let k = at(gain_a, i) * s_i;
+            let s = layer_column(signals.spreads, m, strength_column(d.shared, i));
+            let rates = s.iter().map(move |&sj| k * sj);
+            let rate_bound = d
+                .shape
+                .spread_regressor_bound()
+                .map_or_else(|| T::max_value().unwrap_or_else(T::one), |s_max| k.abs() * s_max);
+            if let Some(top) = top_a.get_mut(i) {
+                projected += step_column(spread_values, rates, rate_bound, top, b.spreads, layer, dt);
+            }
+        }
+    }
+
+    // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i. In the symmetric variant (39) the pair (i, j),
+    // (j, i) takes the mean of both rates, computed once and written to both, so ω_ij = ω_ji bit for bit. The
+    // gains and the bounds are n × n column-major: entry (i, j) at j n + i; column ω_ij of θ is column i n + j.
+    let omega = theta.omega.as_mut_slice();
+    let top_w = inside.credits.as_mut_slice();
+    let half = T::lit(0.5);
+    for i in 0..n {
+        let first = if d.symmetric { i } else { 0 };
+        let (a_i, s_i) = (column(i), at(sigma, i));
+        for j in first..n {
+            let (g_ij, u_j) = (at(gain_w, j * n + i), at(u, j));
+            let (own, mirrored) = (i * n + j, j * n + i);
+            if !d.symmetric || i == j {
+                let Some(values) = omega.get_mut(own * m..(own + 1) * m) else {
+                    continue;
+                };
+                let k = g_ij * u_j * s_i;
+                let rates = a_i.iter().map(move |&a| k * a);
+                if let Some(top) = top_w.get_mut(mirrored) {
+                    projected += step_column(values, rates, k.abs(), top, b.credits, layer, dt);
+                }
+                continue;
+            }
+            // i < j: ω_ij lies before ω_ji.
+            let Some((head, tail)) = omega.split_at_mut_checked(mirrored * m) else {
+                continue;
+            };
+            let (Some(values), Some(mirror)) = (head.get_mut(own * m..(own + 1) * m), tail.get_mut(..m)) else {
+                continue;
+            };
+            let a_j = column(j);
+            let (g_ji, u_i, s_j) = (at(gain_w, i * n + j), at(u, i), at(sigma, j));
+            let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
+            let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
+            let rate_bound = k_ij.abs() + k_ji.abs();
+            if let Some(top) = top_w.get_mut(mirrored) {
+                projected += step_column_pair(values, Some(mirror), rates, rate_bound, top, b.credits, layer, dt);
+                let top = *top;
+                if let Some(other) = top_w.get_mut(own) {
+                    *other = top;
+                }
+            }
+        }
+    }
+    projected
 }
 
 /// One Euler step of a radially projected component, clamped to the widened box; 1 if the clamp acted.
