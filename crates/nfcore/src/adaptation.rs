@@ -587,63 +587,63 @@ where
     let at = |v: &[T], k: usize| v.get(k).copied().unwrap_or_else(T::zero);
     let mut projected = 0;
 
-    // θc and θa, column by column.
-    let (centres, spreads) = (theta.theta_c.as_mut_slice(), theta.theta_a.as_mut_slice());
-    let (top_c, top_a) = (inside.centres.as_mut_slice(), inside.spreads.as_mut_slice());
-    for i in 0..n {
-        let (Some(values), Some(spread_values)) = (
-            centres.get_mut(i * m..(i + 1) * m),
-            spreads.get_mut(i * m..(i + 1) * m),
-        ) else {
-            continue;
-        };
-        let s_i = at(sigma, i);
-        // A firing strength is at most 1, so |k a_j| ≤ |k|.
-        let k = centre_gain(at(gain_c, i)) * s_i;
-        let rates = column(i).iter().map(move |&aj| k * aj);
-        if let Some(top) = top_c.get_mut(i) {
-            projected += step_column(values, rates, k.abs(), top, b.centres, layer, dt);
-        }
-        if d.adapt_spreads {
+    // Every column but the symmetric pairs through one instance of the column step, θc_i, then θa_i, then ω_ij
+    // (c = 2n + i n + j): written as one loop over the columns rather than one per kind, so that the unrolled
+    // copies of the column step do not each keep their set-up (for the robot some 200 instructions a step).
+    // The gains and the bounds of ω are n × n column-major: entry (i, j) at j n + i; ω_ij is θ's column i n + j.
+    let spread_bound = d.shape.spread_regressor_bound();
+    let (top_c, top_a, top_w) = (
+        inside.centres.as_mut_slice(),
+        inside.spreads.as_mut_slice(),
+        inside.credits.as_mut_slice(),
+    );
+    for c in 0..n * (n + 2) {
+        let (values, x, k, rate_bound, top, bound) = if c < n {
+            let i = c;
+            // A firing strength is at most 1, so |k a_j| ≤ |k|.
+            let k = centre_gain(at(gain_c, i)) * at(sigma, i);
+            let values = theta.theta_c.as_mut_slice().get_mut(i * m..(i + 1) * m);
+            (values, column(i), k, k.abs(), top_c.get_mut(i), b.centres)
+        } else if c < 2 * n {
+            if !d.adapt_spreads {
+                continue;
+            }
+            let i = c - n;
             // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a bound
             // (TYPE II and III, b < 1) the column always takes the projected form.
-            let k = at(gain_a, i) * s_i;
+            let k = at(gain_a, i) * at(sigma, i);
+            let rate_bound = spread_bound.map_or_else(|| T::max_value().unwrap_or_else(T::one), |s| k.abs() * s);
             let s = layer_column(signals.spreads, m, strength_column(d.shared, i));
-            let rates = s.iter().map(move |&sj| k * sj);
-            let rate_bound = d
-                .shape
-                .spread_regressor_bound()
-                .map_or_else(|| T::max_value().unwrap_or_else(T::one), |s_max| k.abs() * s_max);
-            if let Some(top) = top_a.get_mut(i) {
-                projected += step_column(spread_values, rates, rate_bound, top, b.spreads, layer, dt);
+            let values = theta.theta_a.as_mut_slice().get_mut(i * m..(i + 1) * m);
+            (values, s, k, rate_bound, top_a.get_mut(i), b.spreads)
+        } else {
+            let own = c - 2 * n;
+            let (i, j) = (own / n, own % n);
+            if d.symmetric && i != j {
+                continue;
             }
+            let k = at(gain_w, j * n + i) * at(u, j) * at(sigma, i);
+            let values = theta.omega.as_mut_slice().get_mut(own * m..(own + 1) * m);
+            (values, column(i), k, k.abs(), top_w.get_mut(j * n + i), b.credits)
+        };
+        if let (Some(values), Some(top)) = (values, top) {
+            let rates = x.iter().map(move |&xj| k * xj);
+            projected += step_column(values, rates, rate_bound, top, bound, layer, dt);
         }
     }
 
-    // Credits, column ω_ij by column, rate ((R⁻¹ a) u_j) σ_i. In the symmetric variant (39) the pair (i, j),
-    // (j, i) takes the mean of both rates, computed once and written to both, so ω_ij = ω_ji bit for bit. The
-    // gains and the bounds are n × n column-major: entry (i, j) at j n + i; column ω_ij of θ is column i n + j.
+    // The pairs (i, j), (j, i) of the symmetric variant (39): the mean of both rates, computed once and written
+    // to both, so ω_ij = ω_ji bit for bit.
+    if !d.symmetric {
+        return projected;
+    }
     let omega = theta.omega.as_mut_slice();
-    let top_w = inside.credits.as_mut_slice();
     let half = T::lit(0.5);
     for i in 0..n {
-        let first = if d.symmetric { i } else { 0 };
         let (a_i, s_i) = (column(i), at(sigma, i));
-        for j in first..n {
-            let (g_ij, u_j) = (at(gain_w, j * n + i), at(u, j));
+        for j in i + 1..n {
             let (own, mirrored) = (i * n + j, j * n + i);
-            if !d.symmetric || i == j {
-                let Some(values) = omega.get_mut(own * m..(own + 1) * m) else {
-                    continue;
-                };
-                let k = g_ij * u_j * s_i;
-                let rates = a_i.iter().map(move |&a| k * a);
-                if let Some(top) = top_w.get_mut(mirrored) {
-                    projected += step_column(values, rates, k.abs(), top, b.credits, layer, dt);
-                }
-                continue;
-            }
-            // i < j: ω_ij lies before ω_ji.
+            // ω_ij lies before ω_ji.
             let Some((head, tail)) = omega.split_at_mut_checked(mirrored * m) else {
                 continue;
             };
@@ -651,6 +651,7 @@ where
                 continue;
             };
             let a_j = column(j);
+            let (g_ij, u_j) = (at(gain_w, j * n + i), at(u, j));
             let (g_ji, u_i, s_j) = (at(gain_w, i * n + j), at(u, i), at(sigma, j));
             let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
             let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
