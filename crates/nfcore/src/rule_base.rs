@@ -191,7 +191,8 @@ where
         *first = T::one();
         let mut len = 1;
         let mut labels = self.labels.as_slice();
-        for (&input, &count) in self.inputs.iter().zip(self.counts.iter()) {
+        // Over slices: nalgebra's iterators over the two K-vectors cost some 40 instructions an input.
+        for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
             let s = state.get(input).copied().unwrap_or_else(T::zero);
             let Some((own, rest)) = labels.split_at_checked(count) else {
                 return;
