@@ -581,7 +581,11 @@ where
     let (n, m, b) = (d.subsystems(), d.rules(), d.bounds);
     let layer = b.boundary_layer;
     let gains = &d.gains;
-    let (gain_c, gain_a, gain_w) = (gains.centres.as_slice(), gains.spreads.as_slice(), gains.credits.as_slice());
+    let (gain_c, gain_a, gain_w) = (
+        gains.centres.as_slice(),
+        gains.spreads.as_slice(),
+        gains.credits.as_slice(),
+    );
     let (sigma, u) = (signals.sigma.as_slice(), signals.u.as_slice());
     let column = |i: usize| layer_column(signals.strengths, m, strength_column(d.shared, i));
     let at = |v: &[T], k: usize| v.get(k).copied().unwrap_or_else(T::zero);
