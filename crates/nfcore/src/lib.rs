@@ -212,6 +212,8 @@ pub mod design_file;
 pub mod dims;
 pub mod error;
 mod estimate;
+#[cfg(feature = "std")]
+mod exp;
 pub mod fsrca;
 pub mod grid;
 pub mod hinf;

@@ -201,28 +201,99 @@ where
             let Some(grid) = strengths.get_mut(..len * count) else {
                 return;
             };
-            if len == 1 {
-                // The first input (one partial product, 1): each entry is the label's degree times it, the
-                // products below without a loop per block.
+            // Up to four labels' degrees first, together where `degrees` can (their exponentials in one call),
+            // else one by one; more labels one by one, as the blocks take them.
+            if count <= 4 {
+                let values = degrees(own, s).unwrap_or_else(|| {
+                    let mut values = [T::zero(); 4];
+                    for (value, label) in values.iter_mut().zip(own) {
+                        *value = label.degree(s);
+                    }
+                    values
+                });
+                input_product(grid, len, |l| values.get(l).copied().unwrap_or_else(T::zero));
+            } else if len == 1 {
                 let partial = grid.first().copied().unwrap_or_else(T::one);
                 for (out, label) in grid.iter_mut().zip(own) {
                     *out = partial * label.degree(s);
                 }
-                len *= count;
-                continue;
-            }
-            let Some((head, tail)) = grid.split_at_mut_checked(len) else {
-                return;
-            };
-            // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
-            for (block, label) in tail.chunks_exact_mut(len.max(1)).zip(own.iter().skip(1)) {
-                scale(block, head, label.degree(s));
-            }
-            if let Some(label) = own.first() {
-                scale_in_place(head, label.degree(s));
+            } else if let Some((head, tail)) = grid.split_at_mut_checked(len) {
+                for (block, label) in tail.chunks_exact_mut(len.max(1)).zip(own.iter().skip(1)) {
+                    scale(block, head, label.degree(s));
+                }
+                if let Some(label) = own.first() {
+                    scale_in_place(head, label.degree(s));
+                }
             }
             len *= count;
         }
+    }
+}
+
+/// One input's step of [`GridRuleBase::tensor_product`]: `grid` (`len · L_k` entries, the first `len` the partial
+/// products so far) filled with the products by the degrees `degree(l)` of its labels `l`.
+#[inline(always)]
+fn input_product<T: Real>(grid: &mut [T], len: usize, degree: impl Fn(usize) -> T) {
+    if len == 1 {
+        // The first input (one partial product, 1): each entry is the label's degree times it, the products
+        // below without a loop per block.
+        let partial = grid.first().copied().unwrap_or_else(T::one);
+        for (l, out) in grid.iter_mut().enumerate() {
+            *out = partial * degree(l);
+        }
+        return;
+    }
+    let Some((head, tail)) = grid.split_at_mut_checked(len) else {
+        return;
+    };
+    // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
+    for (l, block) in tail.chunks_exact_mut(len.max(1)).enumerate() {
+        scale(block, head, degree(l + 1));
+    }
+    scale_in_place(head, degree(0));
+}
+
+/// The degrees at `s` of the labels of one input, when they are two to four exponential shapes (Gaussian,
+/// sigmoid) and the scalar is `f64` (`std` builds): evaluated together by [`label_degrees`], in vector registers
+/// where the CPU has FMA, with the bits of [`Membership::degree`] (whose `f64::exp` is glibc's); `None`
+/// otherwise, and the caller takes [`Membership::degree`] label by label.
+///
+/// [`label_degrees`]: crate::exp::label_degrees
+#[inline(always)]
+fn degrees<T: Real>(labels: &[Membership<T>], s: T) -> Option<[T; 4]> {
+    #[cfg(feature = "std")]
+    {
+        use core::any::TypeId;
+        if TypeId::of::<T>() != TypeId::of::<f64>() || !(2..=4).contains(&labels.len()) {
+            return None;
+        }
+        // Unused lanes repeat the first label (an argument in the exponential's fast range when its is).
+        let mut lanes = crate::exp::Labels {
+            centre: [0.0; 4],
+            divisor: [1.0; 4],
+            slope: [0.0; 4],
+            gaussian: [false; 4],
+        };
+        for k in 0..4 {
+            let label = labels.get(k).or(labels.first())?;
+            let (centre, divisor, slope, gaussian) = match *label {
+                Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
+                Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
+                Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
+                Membership::Lr(_) => return None,
+            };
+            lanes.centre[k] = centre.to_f64();
+            lanes.divisor[k] = divisor.to_f64();
+            lanes.slope[k] = slope.to_f64();
+            lanes.gaussian[k] = gaussian;
+        }
+        let values = crate::exp::label_degrees(s.to_f64(), &lanes);
+        Some(values.map(T::lit))
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        let _ = (labels, s);
+        None
     }
 }
 
@@ -291,6 +362,55 @@ mod tests {
 
     fn triangle(c: f64) -> Membership<f64> {
         Membership::lr(c, 1.0, 1.0, Shape::TypeI { b: 1.0 }).unwrap()
+    }
+
+    #[test]
+    fn exponential_labels_together_give_the_degrees_one_by_one() {
+        // The robot's four labels (and mixed orders, fewer labels, steep slopes, narrow widths) over inputs from
+        // far left to far right: the degrees evaluated together against `Membership::degree`, bit for bit where
+        // `f64::exp` is glibc's on a CPU with FMA (the algorithm `degrees` copies), else within 2 ulp.
+        let sets = [
+            vec![
+                Membership::sigmoid_falling(-1.0, 5.0).unwrap(),
+                Membership::gaussian(-0.6, 1.0).unwrap(),
+                Membership::gaussian(0.6, 1.0).unwrap(),
+                Membership::sigmoid_rising(1.0, 5.0).unwrap(),
+            ],
+            vec![
+                Membership::gaussian(0.3, 0.01).unwrap(),
+                Membership::sigmoid_rising(-2.0, 300.0).unwrap(),
+                Membership::sigmoid_falling(0.5, 0.2).unwrap(),
+            ],
+            vec![
+                Membership::gaussian(0.0, 2.0).unwrap(),
+                Membership::sigmoid_rising(0.0, 1.0).unwrap(),
+            ],
+        ];
+        let glibc = cfg!(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))
+            && std::arch::is_x86_feature_detected!("fma");
+        let mut inputs: Vec<f64> = (-4000..=4000).map(|k| f64::from(k) * 1e-3).collect();
+        inputs.extend([-1e6, -40.0, -1e-20, 0.0, 1e-20, 40.0, 1e6, 0.6, -1.0]);
+        for labels in &sets {
+            for &s in &inputs {
+                let together = degrees(labels, s).unwrap();
+                for (label, &found) in labels.iter().zip(&together) {
+                    let expected = label.degree(s);
+                    if glibc {
+                        assert_eq!(found.to_bits(), expected.to_bits(), "{label:?} at {s}");
+                    } else {
+                        assert!(
+                            (found - expected).abs() <= 4.0 * f64::EPSILON * expected,
+                            "{label:?} at {s}"
+                        );
+                    }
+                }
+            }
+        }
+        // Not for LR labels, more than four, or `f32`.
+        let mixed = [Membership::gaussian(0.0, 1.0).unwrap(), triangle(0.0)];
+        assert!(degrees(&mixed, 0.5).is_none());
+        assert!(degrees(&[Membership::gaussian(0.0, 1.0).unwrap(); 5], 0.5).is_none());
+        assert!(degrees(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], 0.5).is_none());
     }
 
     #[test]
