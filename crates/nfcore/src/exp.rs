@@ -1,4 +1,4 @@
-//! `exp` of four `f64` lanes at once, for the degrees of the exponential labels (Gaussian, sigmoid) of one input:
+//! `exp` of several `f64` lanes at once, for the degrees of a rule base's exponential labels (Gaussian, sigmoid):
 //! the algorithm, constants and table of the exp of Arm's optimized-routines (`math/exp.c`, `math/exp_data.c`;
 //! MIT OR Apache-2.0 WITH LLVM-exception), which glibc 2.28 and later ships as its `exp`, with every fused
 //! multiply-add where glibc's FMA build (`__exp_fma`, taken on a CPU with FMA) has one.
@@ -9,7 +9,7 @@
 //! ```
 //!
 //! Its error is below 0.51 ulp (optimized-routines' bound: 0.5 + 1.11/N ulp plus the polynomial's). The copy
-//! compiled for AVX2+FMA and AVX-512 evaluates the four lanes in vector registers, fused as glibc's is, so
+//! compiled for AVX2+FMA and AVX-512 evaluates the lanes in vector registers, fused as glibc's is, so
 //! that on x86-64 with glibc the lanes are bit for bit `f64::exp` (tested over a wide range); the baseline copy
 //! (no FMA) and every other target call `f64::exp` per lane. Lanes outside the table's range,
 //! `|x| < 2⁻⁵⁴` or `|x| ≥ 512` (and NaN), take `f64::exp` too.
@@ -125,7 +125,7 @@ fn exp_in_range(x: f64) -> f64 {
 /// `exp` of each lane, in place, by [`exp_in_range`] where it applies and `f64::exp` elsewhere; for a copy
 /// compiled with FMA only (the caller's test).
 #[inline(always)]
-fn exp_lanes_fused(values: &mut [f64; 4]) {
+fn exp_lanes_fused<const LANES: usize>(values: &mut [f64; LANES]) {
     let inside = values.iter().fold(true, |all, &x| all & in_range(x));
     if inside {
         for value in values.iter_mut() {
@@ -161,26 +161,31 @@ fn select(mask: u64, a: f64, b: f64) -> f64 {
     f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
-/// Four exponential labels of one input, lane by lane: each a Gaussian `exp(−((s − c)/σ)²)` (`gaussian`,
-/// `divisor` σ) or a sigmoid `1/(1 + exp(k (s − c)))` (`slope` k, negated for a rising one).
+/// The number of labels [`label_degrees`] evaluates together: the robot's four inputs of four labels.
+pub(crate) const LANES: usize = 16;
+
+/// Up to [`LANES`] exponential labels, lane by lane: each a Gaussian `exp(−((s − c)/σ)²)` (`gaussian`, `divisor`
+/// σ) or a sigmoid `1/(1 + exp(k (s − c)))` (`slope` k, negated for a rising one), at its input's value `s`.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Labels {
-    pub(crate) centre: [f64; 4],
-    pub(crate) divisor: [f64; 4],
-    pub(crate) slope: [f64; 4],
-    pub(crate) gaussian: [bool; 4],
+    pub(crate) s: [f64; LANES],
+    pub(crate) centre: [f64; LANES],
+    pub(crate) divisor: [f64; LANES],
+    pub(crate) slope: [f64; LANES],
+    pub(crate) gaussian: [bool; LANES],
 }
 
-/// The degrees of the four `labels` at `s`: the operations of `Membership::degree` for each (the same value),
-/// lane by lane, with the exponentials together (see the module's comment).
+/// The degrees of `labels`: the operations of `Membership::degree` for each (the same value), lane by lane, with
+/// the exponentials together (see the module's comment). All lanes in one call, so that their dependency chains
+/// (two divisions and the exponential's ten operations) overlap.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))]
-pub(crate) fn label_degrees(s: f64, labels: &Labels) -> [f64; 4] {
+pub(crate) fn label_degrees(labels: &Labels) -> [f64; LANES] {
     // Both forms in every lane and a select of the bits: branches per lane (to skip the division) would keep
     // the lanes out of vector registers.
-    let mut values = [0.0; 4];
-    let mut masks = [0_u64; 4];
+    let mut values = [0.0; LANES];
+    let mut masks = [0_u64; LANES];
     for (k, (value, mask)) in values.iter_mut().zip(masks.iter_mut()).enumerate() {
-        let d = s - labels.centre[k];
+        let d = labels.s[k] - labels.centre[k];
         let z = d / labels.divisor[k];
         *mask = if labels.gaussian[k] { u64::MAX } else { 0 };
         *value = select(*mask, -z * z, labels.slope[k] * d);

@@ -191,6 +191,8 @@ where
         *first = T::one();
         let mut len = 1;
         let mut labels = self.labels.as_slice();
+        let together = degrees(labels, self.inputs.as_slice(), self.counts.as_slice(), state);
+        let mut offset = 0;
         // Over slices: nalgebra's iterators over the two K-vectors cost some 40 instructions an input.
         for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
             let s = state.get(input).copied().unwrap_or_else(T::zero);
@@ -201,16 +203,10 @@ where
             let Some(grid) = strengths.get_mut(..len * count) else {
                 return;
             };
-            // Up to four labels' degrees first, together where `degrees` can (their exponentials in one call),
-            // else one by one; more labels one by one, as the blocks take them.
-            if count <= 4 {
-                let values = degrees(own, s).unwrap_or_else(|| {
-                    let mut values = [T::zero(); 4];
-                    for (value, label) in values.iter_mut().zip(own) {
-                        *value = label.degree(s);
-                    }
-                    values
-                });
+            // Every label's degree first, together where `degrees` can (their exponentials in one call), else
+            // label by label as the blocks take them.
+            if let Some(values) = &together {
+                let values = values.get(offset..offset + count).unwrap_or(&[]);
                 input_product(grid, len, |l| values.get(l).copied().unwrap_or_else(T::zero));
             } else if len == 1 {
                 let partial = grid.first().copied().unwrap_or_else(T::one);
@@ -226,6 +222,7 @@ where
                 }
             }
             len *= count;
+            offset += count;
         }
     }
 }
@@ -253,46 +250,63 @@ fn input_product<T: Real>(grid: &mut [T], len: usize, degree: impl Fn(usize) -> 
     scale_in_place(head, degree(0));
 }
 
-/// The degrees at `s` of the labels of one input, when they are two to four exponential shapes (Gaussian,
-/// sigmoid) and the scalar is `f64` (`std` builds): evaluated together by [`label_degrees`], in vector registers
-/// where the CPU has FMA, with the bits of [`Membership::degree`] (whose `f64::exp` is glibc's); `None`
-/// otherwise, and the caller takes [`Membership::degree`] label by label.
+/// The degrees of every label of a rule base at `state`, when they are all exponential shapes (Gaussian,
+/// sigmoid), at most [`LANES`], and the scalar is `f64` (`std` builds): evaluated together by [`label_degrees`],
+/// in vector registers where the CPU has FMA, with the bits of [`Membership::degree`] (whose `f64::exp` is
+/// glibc's); `None` otherwise, and the caller takes [`Membership::degree`] label by label. `inputs` and
+/// `counts` are the rule base's: label by label, the first input's first.
 ///
+/// [`LANES`]: crate::exp::LANES
 /// [`label_degrees`]: crate::exp::label_degrees
 #[inline(always)]
-fn degrees<T: Real>(labels: &[Membership<T>], s: T) -> Option<[T; 4]> {
+fn degrees<T: Real>(labels: &[Membership<T>], inputs: &[usize], counts: &[usize], state: &[T]) -> Option<[T; 16]> {
     #[cfg(feature = "std")]
     {
+        use crate::exp::{LANES, Labels, label_degrees};
         use core::any::TypeId;
-        if TypeId::of::<T>() != TypeId::of::<f64>() || !(2..=4).contains(&labels.len()) {
+        if TypeId::of::<T>() != TypeId::of::<f64>() || labels.is_empty() || labels.len() > LANES {
             return None;
         }
-        // Unused lanes repeat the first label (an argument in the exponential's fast range when its is).
-        let mut lanes = crate::exp::Labels {
-            centre: [0.0; 4],
-            divisor: [1.0; 4],
-            slope: [0.0; 4],
-            gaussian: [false; 4],
+        let mut lanes = Labels {
+            s: [0.0; LANES],
+            centre: [0.0; LANES],
+            divisor: [1.0; LANES],
+            slope: [0.0; LANES],
+            gaussian: [false; LANES],
         };
-        for k in 0..4 {
-            let label = labels.get(k).or(labels.first())?;
-            let (centre, divisor, slope, gaussian) = match *label {
-                Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
-                Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
-                Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
-                Membership::Lr(_) => return None,
-            };
-            lanes.centre[k] = centre.to_f64();
-            lanes.divisor[k] = divisor.to_f64();
-            lanes.slope[k] = slope.to_f64();
-            lanes.gaussian[k] = gaussian;
+        let mut k = 0;
+        for (&input, &count) in inputs.iter().zip(counts) {
+            let s = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
+            for _ in 0..count {
+                let (centre, divisor, slope, gaussian) = match *labels.get(k)? {
+                    Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
+                    Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
+                    Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
+                    Membership::Lr(_) => return None,
+                };
+                if k < LANES {
+                    lanes.s[k] = s;
+                    lanes.centre[k] = centre.to_f64();
+                    lanes.divisor[k] = divisor.to_f64();
+                    lanes.slope[k] = slope.to_f64();
+                    lanes.gaussian[k] = gaussian;
+                }
+                k += 1;
+            }
         }
-        let values = crate::exp::label_degrees(s.to_f64(), &lanes);
-        Some(values.map(T::lit))
+        // Unused lanes repeat the first label (an argument in the exponential's fast range when its is).
+        for j in k..LANES {
+            lanes.s[j] = lanes.s[0];
+            lanes.centre[j] = lanes.centre[0];
+            lanes.divisor[j] = lanes.divisor[0];
+            lanes.slope[j] = lanes.slope[0];
+            lanes.gaussian[j] = lanes.gaussian[0];
+        }
+        Some(label_degrees(&lanes).map(T::lit))
     }
     #[cfg(not(feature = "std"))]
     {
-        let _ = (labels, s);
+        let _ = (labels, inputs, counts, state);
         None
     }
 }
@@ -392,7 +406,7 @@ mod tests {
         inputs.extend([-1e6, -40.0, -1e-20, 0.0, 1e-20, 40.0, 1e6, 0.6, -1.0]);
         for labels in &sets {
             for &s in &inputs {
-                let together = degrees(labels, s).unwrap();
+                let together = degrees(labels, &[0], &[labels.len()], &[s]).unwrap();
                 for (label, &found) in labels.iter().zip(&together) {
                     let expected = label.degree(s);
                     if glibc {
@@ -406,11 +420,11 @@ mod tests {
                 }
             }
         }
-        // Not for LR labels, more than four, or `f32`.
+        // Not for LR labels, more than sixteen, or `f32`.
         let mixed = [Membership::gaussian(0.0, 1.0).unwrap(), triangle(0.0)];
-        assert!(degrees(&mixed, 0.5).is_none());
-        assert!(degrees(&[Membership::gaussian(0.0, 1.0).unwrap(); 5], 0.5).is_none());
-        assert!(degrees(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], 0.5).is_none());
+        assert!(degrees(&mixed, &[0], &[2], &[0.5]).is_none());
+        assert!(degrees(&[Membership::gaussian(0.0, 1.0).unwrap(); 17], &[0], &[17], &[0.5]).is_none());
+        assert!(degrees(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], &[0], &[2], &[0.5]).is_none());
     }
 
     #[test]
