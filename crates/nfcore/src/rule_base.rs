@@ -267,6 +267,10 @@ fn degrees<T: Real>(labels: &[Membership<T>], inputs: &[usize], counts: &[usize]
         if TypeId::of::<T>() != TypeId::of::<f64>() || labels.is_empty() || labels.len() > LANES {
             return None;
         }
+        // An LR label (the paper's rule bases) leaves before the lanes are set up.
+        if labels.iter().any(|label| matches!(label, Membership::Lr(_))) {
+            return None;
+        }
         let mut lanes = Labels {
             s: [0.0; LANES],
             centre: [0.0; LANES],
