@@ -191,7 +191,10 @@ where
         *first = T::one();
         let mut len = 1;
         let mut labels = self.labels.as_slice();
-        for (&input, &count) in self.inputs.iter().zip(self.counts.iter()) {
+        let together = degrees(labels, self.inputs.as_slice(), self.counts.as_slice(), state);
+        let mut offset = 0;
+        // Over slices: nalgebra's iterators over the two K-vectors cost some 40 instructions an input.
+        for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
             let s = state.get(input).copied().unwrap_or_else(T::zero);
             let Some((own, rest)) = labels.split_at_checked(count) else {
                 return;
@@ -200,28 +203,115 @@ where
             let Some(grid) = strengths.get_mut(..len * count) else {
                 return;
             };
-            if len == 1 {
-                // The first input (one partial product, 1): each entry is the label's degree times it, the
-                // products below without a loop per block.
+            // Every label's degree first, together where `degrees` can (their exponentials in one call), else
+            // label by label as the blocks take them.
+            if let Some(values) = &together {
+                let values = values.get(offset..offset + count).unwrap_or(&[]);
+                input_product(grid, len, |l| values.get(l).copied().unwrap_or_else(T::zero));
+            } else if len == 1 {
                 let partial = grid.first().copied().unwrap_or_else(T::one);
                 for (out, label) in grid.iter_mut().zip(own) {
                     *out = partial * label.degree(s);
                 }
-                len *= count;
-                continue;
-            }
-            let Some((head, tail)) = grid.split_at_mut_checked(len) else {
-                return;
-            };
-            // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
-            for (block, label) in tail.chunks_exact_mut(len.max(1)).zip(own.iter().skip(1)) {
-                scale(block, head, label.degree(s));
-            }
-            if let Some(label) = own.first() {
-                scale_in_place(head, label.degree(s));
+            } else if let Some((head, tail)) = grid.split_at_mut_checked(len) {
+                for (block, label) in tail.chunks_exact_mut(len.max(1)).zip(own.iter().skip(1)) {
+                    scale(block, head, label.degree(s));
+                }
+                if let Some(label) = own.first() {
+                    scale_in_place(head, label.degree(s));
+                }
             }
             len *= count;
+            offset += count;
         }
+    }
+}
+
+/// One input's step of [`GridRuleBase::tensor_product`]: `grid` (`len · L_k` entries, the first `len` the partial
+/// products so far) filled with the products by the degrees `degree(l)` of its labels `l`.
+#[inline(always)]
+fn input_product<T: Real>(grid: &mut [T], len: usize, degree: impl Fn(usize) -> T) {
+    if len == 1 {
+        // The first input (one partial product, 1): each entry is the label's degree times it, the products
+        // below without a loop per block.
+        let partial = grid.first().copied().unwrap_or_else(T::one);
+        for (l, out) in grid.iter_mut().enumerate() {
+            *out = partial * degree(l);
+        }
+        return;
+    }
+    let Some((head, tail)) = grid.split_at_mut_checked(len) else {
+        return;
+    };
+    // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
+    for (l, block) in tail.chunks_exact_mut(len.max(1)).enumerate() {
+        scale(block, head, degree(l + 1));
+    }
+    scale_in_place(head, degree(0));
+}
+
+/// The degrees of every label of a rule base at `state`, when they are all exponential shapes (Gaussian,
+/// sigmoid), at most [`LANES`], and the scalar is `f64` (`std` builds): evaluated together by [`label_degrees`],
+/// in vector registers where the CPU has FMA, with the bits of [`Membership::degree`] (whose `f64::exp` is
+/// glibc's); `None` otherwise, and the caller takes [`Membership::degree`] label by label. `inputs` and
+/// `counts` are the rule base's: label by label, the first input's first.
+///
+/// [`LANES`]: crate::exp::LANES
+/// [`label_degrees`]: crate::exp::label_degrees
+#[inline(always)]
+fn degrees<T: Real>(labels: &[Membership<T>], inputs: &[usize], counts: &[usize], state: &[T]) -> Option<[T; 16]> {
+    #[cfg(feature = "std")]
+    {
+        use crate::exp::{LANES, Labels, label_degrees};
+        use core::any::TypeId;
+        if TypeId::of::<T>() != TypeId::of::<f64>() || labels.is_empty() || labels.len() > LANES {
+            return None;
+        }
+        // An LR label (the paper's rule bases) leaves before the lanes are set up.
+        if labels.iter().any(|label| matches!(label, Membership::Lr(_))) {
+            return None;
+        }
+        let mut lanes = Labels {
+            s: [0.0; LANES],
+            centre: [0.0; LANES],
+            divisor: [1.0; LANES],
+            slope: [0.0; LANES],
+            gaussian: [false; LANES],
+        };
+        let mut k = 0;
+        for (&input, &count) in inputs.iter().zip(counts) {
+            let s = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
+            for _ in 0..count {
+                let (centre, divisor, slope, gaussian) = match *labels.get(k)? {
+                    Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
+                    Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
+                    Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
+                    Membership::Lr(_) => return None,
+                };
+                if k < LANES {
+                    lanes.s[k] = s;
+                    lanes.centre[k] = centre.to_f64();
+                    lanes.divisor[k] = divisor.to_f64();
+                    lanes.slope[k] = slope.to_f64();
+                    lanes.gaussian[k] = gaussian;
+                }
+                k += 1;
+            }
+        }
+        // Unused lanes repeat the first label (an argument in the exponential's fast range when its is).
+        for j in k..LANES {
+            lanes.s[j] = lanes.s[0];
+            lanes.centre[j] = lanes.centre[0];
+            lanes.divisor[j] = lanes.divisor[0];
+            lanes.slope[j] = lanes.slope[0];
+            lanes.gaussian[j] = lanes.gaussian[0];
+        }
+        Some(label_degrees(&lanes).map(T::lit))
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        let _ = (labels, inputs, counts, state);
+        None
     }
 }
 
@@ -290,6 +380,55 @@ mod tests {
 
     fn triangle(c: f64) -> Membership<f64> {
         Membership::lr(c, 1.0, 1.0, Shape::TypeI { b: 1.0 }).unwrap()
+    }
+
+    #[test]
+    fn exponential_labels_together_give_the_degrees_one_by_one() {
+        // The robot's four labels (and mixed orders, fewer labels, steep slopes, narrow widths) over inputs from
+        // far left to far right: the degrees evaluated together against `Membership::degree`, bit for bit where
+        // `f64::exp` is glibc's on a CPU with FMA (the algorithm `degrees` copies), else within 2 ulp.
+        let sets = [
+            vec![
+                Membership::sigmoid_falling(-1.0, 5.0).unwrap(),
+                Membership::gaussian(-0.6, 1.0).unwrap(),
+                Membership::gaussian(0.6, 1.0).unwrap(),
+                Membership::sigmoid_rising(1.0, 5.0).unwrap(),
+            ],
+            vec![
+                Membership::gaussian(0.3, 0.01).unwrap(),
+                Membership::sigmoid_rising(-2.0, 300.0).unwrap(),
+                Membership::sigmoid_falling(0.5, 0.2).unwrap(),
+            ],
+            vec![
+                Membership::gaussian(0.0, 2.0).unwrap(),
+                Membership::sigmoid_rising(0.0, 1.0).unwrap(),
+            ],
+        ];
+        let glibc = cfg!(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))
+            && std::arch::is_x86_feature_detected!("fma");
+        let mut inputs: Vec<f64> = (-4000..=4000).map(|k| f64::from(k) * 1e-3).collect();
+        inputs.extend([-1e6, -40.0, -1e-20, 0.0, 1e-20, 40.0, 1e6, 0.6, -1.0]);
+        for labels in &sets {
+            for &s in &inputs {
+                let together = degrees(labels, &[0], &[labels.len()], &[s]).unwrap();
+                for (label, &found) in labels.iter().zip(&together) {
+                    let expected = label.degree(s);
+                    if glibc {
+                        assert_eq!(found.to_bits(), expected.to_bits(), "{label:?} at {s}");
+                    } else {
+                        assert!(
+                            (found - expected).abs() <= 4.0 * f64::EPSILON * expected,
+                            "{label:?} at {s}"
+                        );
+                    }
+                }
+            }
+        }
+        // Not for LR labels, more than sixteen, or `f32`.
+        let mixed = [Membership::gaussian(0.0, 1.0).unwrap(), triangle(0.0)];
+        assert!(degrees(&mixed, &[0], &[2], &[0.5]).is_none());
+        assert!(degrees(&[Membership::gaussian(0.0, 1.0).unwrap(); 17], &[0], &[17], &[0.5]).is_none());
+        assert!(degrees(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], &[0], &[2], &[0.5]).is_none());
     }
 
     #[test]
