@@ -1,7 +1,7 @@
 //! `exp` of several `f64` lanes at once, for the degrees of a rule base's exponential labels (Gaussian, sigmoid):
 //! the algorithm, constants and table of the exp of Arm's optimized-routines (`math/exp.c`, `math/exp_data.c`;
 //! MIT OR Apache-2.0 WITH LLVM-exception), which glibc 2.28 and later ships as its `exp`, with every fused
-//! multiply-add where glibc's FMA build (`__exp_fma`, taken on a CPU with FMA) has one.
+//! multiply-add where glibc's FMA build (`__exp_fma`, taken on a CPU with FMA and AVX2) has one.
 //!
 //! ```text
 //! exp(x) = 2^(k/N) exp(r),   x = k ln2/N + r,   |r| ≤ ln2/2N,   N = 128
@@ -241,7 +241,8 @@ mod tests {
             args.push(if state & 1 == 0 { magnitude } else { -magnitude });
         }
         let glibc = cfg!(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))
-            && std::arch::is_x86_feature_detected!("fma");
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("avx2");
         let (mut worst, mut differ) = (0, 0);
         for chunk in args.chunks_exact(4) {
             let mut lanes = [chunk[0], chunk[1], chunk[2], chunk[3]];
