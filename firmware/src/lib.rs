@@ -120,11 +120,16 @@ pub struct Cost {
     pub max: u32,
     /// Ticks of the shortest step.
     pub min: u32,
+    /// The index of the longest step (the first of equal ones), counted from 0.
+    pub longest: u64,
 }
 
 impl Cost {
     fn add(&mut self, ticks: u32) {
         self.min = if self.steps == 0 { ticks } else { self.min.min(ticks) };
+        if ticks > self.max {
+            self.longest = self.steps;
+        }
         self.max = self.max.max(ticks);
         self.total += u64::from(ticks);
         self.steps += 1;

@@ -87,13 +87,14 @@ mod target {
                     );
                 }
                 hprintln!(
-                    "record {} steps={} deadzone={} instructions_mean={} instructions_max={} instructions_min={} pass={}",
+                    "record {} steps={} deadzone={} instructions_mean={} instructions_max={} instructions_min={} longest_step={} pass={}",
                     name,
                     summary.steps,
                     summary.deadzone_fraction,
                     mean,
                     instructions(u64::from(cost.max), calibration),
                     instructions(u64::from(cost.min), calibration),
+                    cost.longest,
                     ok
                 );
                 hprintln!(

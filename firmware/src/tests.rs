@@ -149,7 +149,8 @@ fn the_cost_keeps_the_total_and_the_extremes() {
             steps: 3,
             total: 19,
             max: 9,
-            min: 3
+            min: 3,
+            longest: 2
         }
     );
 }
