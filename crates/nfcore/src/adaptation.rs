@@ -162,8 +162,8 @@ fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
 /// `rate_bound` (an upper bound on every `|rate|`) cannot carry a component past `bound + ε*` in one step, no
 /// component moves outward beyond its bound and none reaches the clamp, so the projection is the identity and the
 /// step is the plain Euler step, bit for bit the value the projected form computes. When the bound moved by the
-/// step still lies inside the box, it is the new `top` and no component is tested at all; otherwise the step tests
-/// every component against the box and against [`slack_level`] and sets `top` from the result. Every other
+/// step still lies inside the box, it is the new `top` and no component is tested at all; otherwise the step
+/// measures every component's end (see [`Ends`]) and sets `top` from the result. Every other
 /// column takes the projected form. Both are loops of selects, which vectorise.
 #[inline(always)]
 fn step_column<T: Real>(
@@ -192,14 +192,33 @@ fn step_column_pair<T: Real>(
     layer: T,
     dt: T,
 ) -> usize {
+    let counts = cfg!(feature = "std");
+    step_column_measured(values, mirror, rates, rate_bound, top, bound, layer, dt, counts)
+}
+
+/// [`step_column_pair`] with the form of its tested plain step's measure chosen by `counts` (see [`Ends`]), so
+/// that the tests run both.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)] // As `step_column_pair`, and the form of the measure.
+fn step_column_measured<T: Real>(
+    values: &mut [T],
+    mirror: Option<&mut [T]>,
+    rates: impl Iterator<Item = T>,
+    rate_bound: T,
+    top: &mut T,
+    bound: T,
+    layer: T,
+    dt: T,
+    counts: bool,
+) -> usize {
     let limit = bound + layer;
     // The margin covers the rounding of each rate (a sum of at most two products), of the step and of this test.
     let margin = T::one() + T::lit(16.0) * T::default_epsilon();
     let reach = (*top + dt * rate_bound) * margin;
     let slack = slack_level(bound);
-    // How many components end outside the box and above the slack level: counts (an `|=` of comparisons
-    // vectorises worse, a maximum of |θ_k| not at all).
-    let (mut outside, mut above) = (0, 0);
+    // How many components end outside the box, in the paths below the tested plain step (an `|=` of comparisons
+    // vectorises worse than a count).
+    let mut outside = 0;
     let mut projected = 0;
     if *top <= bound && reach <= bound {
         // |θ_k| ≤ top ≤ bound and |rate| ≤ rate_bound, so |θ_k + Δt rate| ≤ reach ≤ bound: no test needed.
@@ -221,27 +240,29 @@ fn step_column_pair<T: Real>(
         return 0;
     }
     if *top <= bound && reach <= limit {
-        // |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed.
+        // |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed, each end measured for the next `top`.
+        let mut ends = Ends::new(counts);
         match mirror {
             Some(mirror) => {
                 for ((value, other), rate) in values.iter_mut().zip(mirror.iter_mut()).zip(rates) {
                     let next = *value + dt * rate;
                     *value = next;
                     *other = next;
-                    outside += usize::from(next.abs() > bound);
-                    above += usize::from(next.abs() > slack);
+                    ends.add(next.abs(), bound, slack);
                 }
             }
             None => {
                 for (value, rate) in values.iter_mut().zip(rates) {
                     let next = *value + dt * rate;
                     *value = next;
-                    outside += usize::from(next.abs() > bound);
-                    above += usize::from(next.abs() > slack);
+                    ends.add(next.abs(), bound, slack);
                 }
             }
         }
-    } else if (bound + dt * rate_bound) * margin <= limit {
+        *top = ends.top(bound, slack);
+        return 0;
+    }
+    if (bound + dt * rate_bound) * margin <= limit {
         // Some component may lie beyond its bound (`top > bound`, as `reach ≤ limit` would hold otherwise): those
         // take the projected form, every other one the plain step (|θ_k| ≤ bound, so it does not move outward and
         // |θ_k + Δt rate| ≤ (bound + Δt rate bound)(1 + 16ε) ≤ bound + ε*), the value the
@@ -253,7 +274,6 @@ fn step_column_pair<T: Real>(
         // pass cost 117 instructions a pendulum step on x86-64).
         (projected, outside) = step_partly_outside(values, rates, bound, layer, dt, cfg!(feature = "std"));
         // Not tested against the slack level: a column back inside is tested again by its next step.
-        above = 1;
         if let Some(mirror) = mirror {
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
@@ -278,19 +298,61 @@ fn step_column_pair<T: Real>(
         }
         // Not tested against the slack level (a column at the box's edge would pay for it on every step): the
         // next step tests the column again if it is inside.
-        above = 1;
         if let Some(mirror) = mirror {
             for (other, &value) in mirror.iter_mut().zip(values.iter()) {
                 *other = value;
             }
         }
     }
-    *top = match (outside, above) {
-        (0, 0) => slack,
-        (0, _) => bound,
-        _ => unknown_top(),
-    };
+    *top = if outside == 0 { bound } else { unknown_top() };
     projected
+}
+
+/// What the tested plain step of [`step_column_pair`] learns of a column's ends `|θ_k|`, for its next `top`. With
+/// `counts` (the hosts) how many lie above the bound and above [`slack_level`]: two counts, which vectorise, where
+/// a maximum does not. Without (`no_std` targets, no vector unit) the largest, which costs what one count costs
+/// there and is the tighter `top`: a column that sits between the slack level and the bound takes its next steps
+/// untested instead of testing every step (a pendulum step on a Cortex-M4F, 25 components, costs about 270
+/// instructions more tested than untested).
+struct Ends<T> {
+    counts: bool,
+    outside: usize,
+    above: usize,
+    largest: T,
+}
+
+impl<T: Real> Ends<T> {
+    #[inline(always)]
+    fn new(counts: bool) -> Self {
+        Self {
+            counts,
+            outside: 0,
+            above: 0,
+            largest: T::zero(),
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, magnitude: T, bound: T, slack: T) {
+        if self.counts {
+            self.outside += usize::from(magnitude > bound);
+            self.above += usize::from(magnitude > slack);
+        } else if magnitude > self.largest {
+            self.largest = magnitude;
+        }
+    }
+
+    /// An upper bound on every `|θ_k|` added, or [`unknown_top`] if one lies above the bound.
+    #[inline(always)]
+    fn top(&self, bound: T, slack: T) -> T {
+        match (self.counts, self.outside, self.above) {
+            (true, 0, 0) => slack,
+            (true, 0, _) => bound,
+            (true, _, _) => unknown_top(),
+            (false, _, _) if self.largest <= bound => self.largest,
+            (false, _, _) => unknown_top(),
+        }
+    }
 }
 
 /// The column step of [`step_column_pair`] for a column with components beyond its bound and rates that cannot
@@ -310,9 +372,11 @@ fn step_partly_outside<T: Real>(
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
     for (value, rate) in values.iter_mut().zip(rates) {
-        let excess = value.abs() - bound;
-        let outside_before = excess > T::zero();
+        // `|θ| > bound` exactly when `|θ| − bound > 0` (a difference of floats is positive exactly when the first
+        // is larger): the excess is computed only for the components beyond the bound.
+        let outside_before = value.abs() > bound;
         if outside_before {
+            let excess = value.abs() - bound;
             projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
         } else {
             *value += dt * rate;
@@ -746,9 +810,10 @@ mod tests {
         // Columns inside the box, some close to its edge, some below the slack level, with rates up to the bound,
         // stepped many times: the plain Euler steps (taken while `top` says the column is inside, with or without
         // a test of the components) and the projected form (forced by an unknown `top`) agree bit for bit, and
-        // `top` stays a bound on every component.
+        // `top` stays a bound on every component. Both measures of the tested plain step: the hosts' counts and
+        // the no_std targets' largest |θ_k|.
         let (bound, layer, dt) = (2.0, 0.05, 1e-3);
-        for seed in 0..200u32 {
+        for (seed, counts) in (0..200u32).flat_map(|seed| [(seed, true), (seed, false)]) {
             let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
             let width = [1.0, 0.9, 0.5][seed as usize % 3];
             let start: Vec<f64> = (0..37).map(|k| width * bound * value(k)).collect();
@@ -757,7 +822,9 @@ mod tests {
             let (mut plain, mut projected) = (start.clone(), start.clone());
             let mut top = start.iter().fold(0.0, |top: f64, v| top.max(v.abs()));
             for _ in 0..60 {
-                let counted = step_column(&mut plain, rates.iter().copied(), k.abs(), &mut top, bound, layer, dt);
+                let rates_now = rates.iter().copied();
+                let counted =
+                    step_column_measured(&mut plain, None, rates_now, k.abs(), &mut top, bound, layer, dt, counts);
                 let mut forced = unknown_top();
                 let expected = step_column(
                     &mut projected,
