@@ -126,7 +126,8 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
 
 /// [`step_componentwise`] of a component beyond its bound, `excess = |θ| − bound > 0` (so `|θ| > bound`): the
 /// same value and flag, without the test of the excess, and the clamp taken only when the step leaves the
-/// widened box (or is NaN, which the clamp puts on `−limit` as before).
+/// widened box (or is NaN, which the clamp puts on `−limit` as before). The hosts' form: selects, which the
+/// compiler turns into vector lanes.
 #[inline(always)]
 fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, limit: T, dt: T) -> bool {
     let value = *theta;
@@ -143,6 +144,55 @@ fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, li
         *theta = clamp_to_box(next, limit);
         outward | (next.abs() > limit)
     }
+}
+
+/// [`step_componentwise`] of a component beyond its bound (`|θ| > bound`) on `no_std` targets (no vector unit): the
+/// same value, and whether the projection changed the step and whether the component ends beyond the bound,
+/// decided by the direction first.
+/// Moving outward, its rate is scaled by `1 − min(depth, 1) ≥ 0`, so it moves outward or stays and ends beyond the
+/// bound (clamped, at `bound + ε*`, which the caller's test of the rates makes larger than the bound): no test of
+/// its end but the clamp's. Moving inward it takes the plain step, the projection acting only through the clamp.
+/// The clamp is taken only when the step leaves the widened box (or is NaN, which the clamp puts on `−limit` as
+/// before).
+#[inline(always)]
+fn step_outside_directed<T: Real>(
+    theta: &mut T,
+    rate: T,
+    bound: T,
+    inverse_layer: T,
+    limit: T,
+    dt: T,
+) -> (usize, usize) {
+    let value = *theta;
+    if value * rate > T::zero() {
+        let depth = (value.abs() - bound) * inverse_layer;
+        let depth = if depth < T::one() { depth } else { T::one() };
+        let next = value + dt * (rate * (T::one() - depth));
+        // Inside [−limit, limit] the clamp is the identity; out of line, it stays a branch the usual step skips
+        // (selected, it cost 14 instructions a component on a Cortex-M4F).
+        *theta = if next.abs() <= limit {
+            next
+        } else {
+            clamped(next, limit)
+        };
+        (1, 1)
+    } else {
+        let next = value + dt * rate;
+        if next.abs() <= limit {
+            *theta = next;
+            (0, usize::from(next.abs() > bound))
+        } else {
+            *theta = clamp_to_box(next, limit);
+            (usize::from(next.abs() > limit), usize::from(theta.abs() > bound))
+        }
+    }
+}
+
+/// [`clamp_to_box`] out of line, for the rare step that leaves the widened box.
+#[cold]
+#[inline(never)]
+fn clamped<T: Real>(value: T, limit: T) -> T {
+    clamp_to_box(value, limit)
 }
 
 /// `value` clamped to `[−limit, limit]` as two selects, written so that NaN lands on `−limit`: whatever reaches
@@ -359,7 +409,8 @@ impl<T: Real> Ends<T> {
 /// carry any other past `bound + ε*`: returns how many components the projection changed and how many end outside
 /// the bound. `test_all` tests every component's end in the loop; without it only those that were beyond the
 /// bound are, and the others only when none of those still is (the second count is then zero exactly when no
-/// component ends outside, which is all the column's flag needs).
+/// component ends outside, which is all the column's flag needs), and a component beyond the bound takes
+/// [`step_outside_directed`] instead of [`step_outside`].
 #[inline(always)]
 fn step_partly_outside<T: Real>(
     values: &mut [T],
@@ -371,21 +422,33 @@ fn step_partly_outside<T: Real>(
 ) -> (usize, usize) {
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
+    if test_all {
+        // The hosts: one body of selects for every component, which vectorises. `|θ| > bound` exactly when
+        // `|θ| − bound > 0` (a difference of floats is positive exactly when the first is larger).
+        for (value, rate) in values.iter_mut().zip(rates) {
+            if value.abs() > bound {
+                let excess = value.abs() - bound;
+                projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
+            } else {
+                *value += dt * rate;
+            }
+            outside += usize::from(value.abs() > bound);
+        }
+        return (projected, outside);
+    }
+    // `no_std` targets: a branch per component, and the end of a component moving outward not tested (see
+    // `step_outside_directed`).
     for (value, rate) in values.iter_mut().zip(rates) {
-        // `|θ| > bound` exactly when `|θ| − bound > 0` (a difference of floats is positive exactly when the first
-        // is larger): the excess is computed only for the components beyond the bound.
-        let outside_before = value.abs() > bound;
-        if outside_before {
-            let excess = value.abs() - bound;
-            projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
+        if value.abs() > bound {
+            let (changed, ends_outside) = step_outside_directed(value, rate, bound, inverse_layer, limit, dt);
+            projected += changed;
+            outside += ends_outside;
         } else {
             *value += dt * rate;
         }
-        if test_all || outside_before {
-            outside += usize::from(value.abs() > bound);
-        }
     }
-    if !test_all && outside == 0 {
+    if outside == 0 {
+        // Only the components that were beyond the bound were tested.
         outside = values.iter().filter(|v| v.abs() > bound).count();
     }
     (projected, outside)
