@@ -126,8 +126,8 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
 
 /// [`step_componentwise`] of a component beyond its bound, `excess = |θ| − bound > 0` (so `|θ| > bound`): the
 /// same value and flag, without the test of the excess, and the clamp taken only when the step leaves the
-/// widened box (or is NaN, which the clamp puts on `−limit` as before). The hosts' form: selects, which the
-/// compiler turns into vector lanes.
+/// widened box (or is NaN, which the clamp puts on `−limit` as before). The hosts' form, in selects (with
+/// [`step_outside_directed`] instead, x86-64 took 650 instructions more a pendulum step at the box's edge).
 #[inline(always)]
 fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, limit: T, dt: T) -> bool {
     let value = *theta;
@@ -423,8 +423,8 @@ fn step_partly_outside<T: Real>(
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
     if test_all {
-        // The hosts: one body of selects for every component, which vectorises. `|θ| > bound` exactly when
-        // `|θ| − bound > 0` (a difference of floats is positive exactly when the first is larger).
+        // The hosts: `step_outside`, in selects. `|θ| > bound` exactly when `|θ| − bound > 0` (a difference of
+        // floats is positive exactly when the first is larger).
         for (value, rate) in values.iter_mut().zip(rates) {
             if value.abs() > bound {
                 let excess = value.abs() - bound;
