@@ -124,28 +124,6 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
     outward | (next.abs() > limit)
 }
 
-/// [`step_componentwise`] of a component beyond its bound, `excess = |θ| − bound > 0` (so `|θ| > bound`): the
-/// same value and flag, without the test of the excess, and the clamp taken only when the step leaves the
-/// widened box (or is NaN, which the clamp puts on `−limit` as before). The hosts' form, in selects (with
-/// [`step_outside_directed`] instead, x86-64 took 650 instructions more a pendulum step at the box's edge).
-#[inline(always)]
-fn step_outside<T: Real>(theta: &mut T, excess: T, rate: T, inverse_layer: T, limit: T, dt: T) -> bool {
-    let value = *theta;
-    let outward = value * rate > T::zero();
-    let depth = excess * inverse_layer;
-    let depth = if depth < T::one() { depth } else { T::one() };
-    let rate = if outward { rate * (T::one() - depth) } else { rate };
-    let next = value + dt * rate;
-    if next.abs() <= limit {
-        // Inside [−limit, limit] the clamp is the identity.
-        *theta = next;
-        outward
-    } else {
-        *theta = clamp_to_box(next, limit);
-        outward | (next.abs() > limit)
-    }
-}
-
 /// [`step_componentwise`] of a component beyond its bound (`|θ| > bound`) on `no_std` targets (no vector unit): the
 /// same value, and whether the projection changed the step and whether the component ends beyond the bound,
 /// decided by the direction first.
@@ -319,9 +297,9 @@ fn step_column_measured<T: Real>(
         // projected form computes for it. The usual case once a column has left M: a few components outside.
         // On `no_std` targets (no vector unit) the components that were inside are tested only when none of the
         // others still lies outside, in a second pass: a step of the pendulum's column of spreads with ten
-        // components beyond its bound costs 110 instructions less on a Cortex-M4F. On the hosts, where a
-        // component at its bound brings the column back inside often, the test stays in the loop (the second
-        // pass cost 117 instructions a pendulum step on x86-64).
+        // components beyond its bound costs 110 instructions less on a Cortex-M4F. On the hosts a branch per
+        // component keeps the loop out of the vector unit: every component takes the projected form there (a
+        // robot step with its five columns at the box's edge, 19 775 → 14 460 instructions).
         (projected, outside) = step_partly_outside(values, rates, bound, layer, dt, cfg!(feature = "std"));
         // Not tested against the slack level: a column back inside is tested again by its next step.
         if let Some(mirror) = mirror {
@@ -407,10 +385,10 @@ impl<T: Real> Ends<T> {
 
 /// The column step of [`step_column_pair`] for a column with components beyond its bound and rates that cannot
 /// carry any other past `bound + ε*`: returns how many components the projection changed and how many end outside
-/// the bound. `test_all` tests every component's end in the loop; without it only those that were beyond the
-/// bound are, and the others only when none of those still is (the second count is then zero exactly when no
-/// component ends outside, which is all the column's flag needs), and a component beyond the bound takes
-/// [`step_outside_directed`] instead of [`step_outside`].
+/// the bound. `test_all` (the hosts) takes [`step_componentwise`] for every component, in selects, which vectorise;
+/// without it a component beyond the bound takes [`step_outside_directed`], one inside the plain step, and only
+/// those that were beyond the bound have their ends tested, the others only when none of those still is (the
+/// second count is then zero exactly when no component ends outside, which is all the column's flag needs).
 #[inline(always)]
 fn step_partly_outside<T: Real>(
     values: &mut [T],
@@ -423,15 +401,10 @@ fn step_partly_outside<T: Real>(
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
     if test_all {
-        // The hosts: `step_outside`, in selects. `|θ| > bound` exactly when `|θ| − bound > 0` (a difference of
-        // floats is positive exactly when the first is larger).
+        // The hosts: the projected form of every component, in selects, which vectorise (it is the plain step for
+        // a component inside its bound).
         for (value, rate) in values.iter_mut().zip(rates) {
-            if value.abs() > bound {
-                let excess = value.abs() - bound;
-                projected += usize::from(step_outside(value, excess, rate, inverse_layer, limit, dt));
-            } else {
-                *value += dt * rate;
-            }
+            projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
             outside += usize::from(value.abs() > bound);
         }
         return (projected, outside);
