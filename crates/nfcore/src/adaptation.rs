@@ -203,32 +203,18 @@ fn step_column<T: Real>(
     layer: T,
     dt: T,
 ) -> usize {
-    step_column_pair(values, None, rates, rate_bound, top, bound, layer, dt)
+    step_column_pair(values, None, rates, rate_bound, top, bound, layer, dt, COUNTS)
 }
+
+/// The measure of the tested plain step (see [`Ends`]): counts on the hosts, the largest end on `no_std` targets.
+const COUNTS: bool = cfg!(feature = "std");
 
 /// [`step_column`], with the stepped values also written to `mirror` (of the same length) when there is one:
-/// the symmetric variant's column ω_ji, which takes the values of ω_ij in the same pass.
+/// the symmetric variant's column ω_ji, which takes the values of ω_ij in the same pass; the form of the tested
+/// plain step's measure chosen by `counts` ([`COUNTS`] but in the tests, which run both).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // The column, its mirror, its rates and bound, its top, and the box.
+#[allow(clippy::too_many_arguments)] // The column, its mirror, its rates and bound, its top, the box, the measure.
 fn step_column_pair<T: Real>(
-    values: &mut [T],
-    mirror: Option<&mut [T]>,
-    rates: impl Iterator<Item = T>,
-    rate_bound: T,
-    top: &mut T,
-    bound: T,
-    layer: T,
-    dt: T,
-) -> usize {
-    let counts = cfg!(feature = "std");
-    step_column_measured(values, mirror, rates, rate_bound, top, bound, layer, dt, counts)
-}
-
-/// [`step_column_pair`] with the form of its tested plain step's measure chosen by `counts` (see [`Ends`]), so
-/// that the tests run both.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)] // As `step_column_pair`, and the form of the measure.
-fn step_column_measured<T: Real>(
     values: &mut [T],
     mirror: Option<&mut [T]>,
     rates: impl Iterator<Item = T>,
@@ -300,36 +286,28 @@ fn step_column_measured<T: Real>(
         // components beyond its bound costs 110 instructions less on a Cortex-M4F. On the hosts a branch per
         // component keeps the loop out of the vector unit: every component takes the projected form there (a
         // robot step with its five columns at the box's edge, 19 775 → 14 460 instructions).
-        (projected, outside) = step_partly_outside(values, rates, bound, layer, dt, cfg!(feature = "std"));
-        // Not tested against the slack level: a column back inside is tested again by its next step.
-        if let Some(mirror) = mirror {
-            for (other, &value) in mirror.iter_mut().zip(values.iter()) {
-                *other = value;
-            }
+        (projected, outside) = if cfg!(feature = "std") {
+            step_projected(values, rates, bound, layer, dt)
+        } else {
+            step_partly_outside(values, rates, bound, layer, dt)
+        };
+    } else if *top <= bound {
+        // |θ_k| ≤ top ≤ bound: no component lies beyond its bound, so none moves outward and the projection is the
+        // identity; only the clamp can act. The projected form's values and count, without its other tests.
+        for (value, rate) in values.iter_mut().zip(rates) {
+            let next = *value + dt * rate;
+            *value = clamp_to_box(next, limit);
+            projected += usize::from(next.abs() > limit);
+            outside += usize::from(value.abs() > bound);
         }
     } else {
-        if *top <= bound {
-            // |θ_k| ≤ top ≤ bound: no component lies beyond its bound, so none moves outward and the projection is the
-            // identity; only the clamp can act. The projected form's values and count, without its other tests.
-            for (value, rate) in values.iter_mut().zip(rates) {
-                let next = *value + dt * rate;
-                *value = clamp_to_box(next, limit);
-                projected += usize::from(next.abs() > limit);
-                outside += usize::from(value.abs() > bound);
-            }
-        } else {
-            let inverse_layer = T::one() / layer;
-            for (value, rate) in values.iter_mut().zip(rates) {
-                projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
-                outside += usize::from(value.abs() > bound);
-            }
-        }
-        // Not tested against the slack level (a column at the box's edge would pay for it on every step): the
-        // next step tests the column again if it is inside.
-        if let Some(mirror) = mirror {
-            for (other, &value) in mirror.iter_mut().zip(values.iter()) {
-                *other = value;
-            }
+        (projected, outside) = step_projected(values, rates, bound, layer, dt);
+    }
+    // Not tested against the slack level (a column at the box's edge would pay for it on every step): the next
+    // step tests the column again if it is inside.
+    if let Some(mirror) = mirror {
+        for (other, &value) in mirror.iter_mut().zip(values.iter()) {
+            *other = value;
         }
     }
     *top = if outside == 0 { bound } else { unknown_top() };
@@ -383,12 +361,31 @@ impl<T: Real> Ends<T> {
     }
 }
 
-/// The column step of [`step_column_pair`] for a column with components beyond its bound and rates that cannot
-/// carry any other past `bound + ε*`: returns how many components the projection changed and how many end outside
-/// the bound. `test_all` (the hosts) takes [`step_componentwise`] for every component, in selects, which vectorise;
-/// without it a component beyond the bound takes [`step_outside_directed`], one inside the plain step, and only
-/// those that were beyond the bound have their ends tested, the others only when none of those still is (the
-/// second count is then zero exactly when no component ends outside, which is all the column's flag needs).
+/// The projected form, [`step_componentwise`], of every component of a column, in selects, which vectorise:
+/// returns how many components the projection changed and how many end outside the bound.
+#[inline(always)]
+fn step_projected<T: Real>(
+    values: &mut [T],
+    rates: impl Iterator<Item = T>,
+    bound: T,
+    layer: T,
+    dt: T,
+) -> (usize, usize) {
+    let (limit, inverse_layer) = (bound + layer, T::one() / layer);
+    let (mut projected, mut outside) = (0, 0);
+    for (value, rate) in values.iter_mut().zip(rates) {
+        projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+        outside += usize::from(value.abs() > bound);
+    }
+    (projected, outside)
+}
+
+/// The column step of [`step_column_pair`] on `no_std` targets for a column with components beyond its bound and
+/// rates that cannot carry any other past `bound + ε*`: returns how many components the projection changed and
+/// how many end outside the bound. A component beyond the bound takes [`step_outside_directed`], one inside the
+/// plain step, and only those that were beyond the bound have their ends tested, the others only when none of
+/// those still is (the second count is then zero exactly when no component ends outside, which is all the
+/// column's flag needs).
 #[inline(always)]
 fn step_partly_outside<T: Real>(
     values: &mut [T],
@@ -396,21 +393,10 @@ fn step_partly_outside<T: Real>(
     bound: T,
     layer: T,
     dt: T,
-    test_all: bool,
 ) -> (usize, usize) {
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
-    if test_all {
-        // The hosts: the projected form of every component, in selects, which vectorise (it is the plain step for
-        // a component inside its bound).
-        for (value, rate) in values.iter_mut().zip(rates) {
-            projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
-            outside += usize::from(value.abs() > bound);
-        }
-        return (projected, outside);
-    }
-    // `no_std` targets: a branch per component, and the end of a component moving outward not tested (see
-    // `step_outside_directed`).
+    // A branch per component, and the end of a component moving outward not tested (see `step_outside_directed`).
     for (value, rate) in values.iter_mut().zip(rates) {
         if value.abs() > bound {
             let (changed, ends_outside) = step_outside_directed(value, rate, bound, inverse_layer, limit, dt);
@@ -761,7 +747,17 @@ where
             let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
             let rate_bound = k_ij.abs() + k_ji.abs();
             if let Some(top) = top_w.get_mut(mirrored) {
-                projected += step_column_pair(values, Some(mirror), rates, rate_bound, top, b.credits, layer, dt);
+                projected += step_column_pair(
+                    values,
+                    Some(mirror),
+                    rates,
+                    rate_bound,
+                    top,
+                    b.credits,
+                    layer,
+                    dt,
+                    COUNTS,
+                );
                 let top = *top;
                 if let Some(other) = top_w.get_mut(own) {
                     *other = top;
@@ -928,7 +924,7 @@ mod tests {
             for _ in 0..60 {
                 let rates_now = rates.iter().copied();
                 let counted =
-                    step_column_measured(&mut plain, None, rates_now, k.abs(), &mut top, bound, layer, dt, counts);
+                    step_column_pair(&mut plain, None, rates_now, k.abs(), &mut top, bound, layer, dt, counts);
                 let mut forced = unknown_top();
                 let expected = step_column(
                     &mut projected,
@@ -972,22 +968,14 @@ mod tests {
             assert_eq!(counted, count);
             assert_eq!(top <= bound, expected.iter().all(|v| v.abs() <= bound));
             assert!(expected.iter().all(|v| v.abs() <= top));
-            // Both forms of the test of the ends (the hosts' and the no_std targets').
-            for test_all in [false, true] {
-                let mut again = start.clone();
-                let (counted, outside) =
-                    step_partly_outside(&mut again, rates.iter().copied(), bound, layer, dt, test_all);
-                if start.iter().any(|v| v.abs() > bound)
-                    && (bound + dt * k.abs()) * (1.0 + 16.0 * f64::EPSILON) <= limit
-                {
-                    assert_eq!(again, expected);
-                    assert_eq!(counted, count);
-                    let ends_outside = expected.iter().filter(|v| v.abs() > bound).count();
-                    assert_eq!(outside == 0, ends_outside == 0);
-                    if test_all {
-                        assert_eq!(outside, ends_outside);
-                    }
-                }
+            // The no_std targets' form, which tests only the ends of the components that were beyond the bound.
+            let mut again = start.clone();
+            let (counted, outside) = step_partly_outside(&mut again, rates.iter().copied(), bound, layer, dt);
+            if start.iter().any(|v| v.abs() > bound) && (bound + dt * k.abs()) * (1.0 + 16.0 * f64::EPSILON) <= limit {
+                assert_eq!(again, expected);
+                assert_eq!(counted, count);
+                let ends_outside = expected.iter().filter(|v| v.abs() > bound).count();
+                assert_eq!(outside == 0, ends_outside == 0);
             }
         }
     }
