@@ -434,18 +434,12 @@ where
             .next_sigma
             .as_mut_slice()
             .iter_mut()
-            .zip(d.riccati.iter())
+            .zip(d.riccati.as_slice())
             .enumerate()
         {
-            // P_i e_i over slices into a buffer, column by column in the order of nalgebra's `mul_to` (the same
-            // bits); `pm * e` would allocate, and nalgebra's views cost a loop per entry, for runtime sizes.
             let e = layer_column(self.error.as_slice(), p, i);
             let pe = self.pe.as_mut_slice();
-            for (c, (&ec, column)) in e.iter().zip(pm.as_slice().chunks_exact(p.max(1))).enumerate() {
-                for (out, &entry) in pe.iter_mut().zip(column) {
-                    *out = if c == 0 { ec * entry } else { ec * entry + *out };
-                }
-            }
+            riccati_product(pm.as_slice(), e, pe);
             *sigma = pe.last().copied().unwrap_or_else(T::zero);
             lyapunov += dot::<T, P>(e, pe) * T::lit(0.5);
         }
@@ -808,6 +802,26 @@ where
     }
 }
 
+/// `P_i e_i` into `pe` (`P_i` column-major, `p × p`, `e` and `pe` `p` long), column by column in the order of
+/// nalgebra's `mul_to` (the same bits): `pm * e` would allocate, and nalgebra's views cost a loop per entry, for
+/// runtime sizes. The first column is split off, which spares a test per entry (a robot step 66 instructions, a
+/// pendulum step 33 fewer than a select per entry with `P_i` through nalgebra's iterator).
+#[inline(always)]
+fn riccati_product<T: Real>(pm: &[T], e: &[T], pe: &mut [T]) {
+    let p = e.len();
+    if let (Some((&e0, e_rest)), Some((first, rest))) = (e.split_first(), pm.split_at_checked(p)) {
+        for (out, &entry) in pe.iter_mut().zip(first) {
+            *out = e0 * entry;
+        }
+        // `max(1)`: p ≥ 1 here, but the bound keeps `chunks_exact`'s panic out of the step.
+        for (&ec, column) in e_rest.iter().zip(rest.chunks_exact(p.max(1))) {
+            for (out, &entry) in pe.iter_mut().zip(column) {
+                *out = ec * entry + *out;
+            }
+        }
+    }
+}
+
 /// The working buffer of a pair whose other half is `live`.
 #[inline(always)]
 fn working<X>(pair: &[X; 2], live: bool) -> &X {
@@ -893,3 +907,61 @@ fn within<'a, T: Real>(name: &'static str, values: impl IntoIterator<Item = &'a 
 
 /// The type of `omega`'s column dimension, for users naming it.
 pub type CreditColumns<N> = DimProd<N, N>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn riccati_product_has_the_bits_of_nalgebra() {
+        // Entries of every kind (NaN stays NaN, ±∞, signed zeros, tiny and large values) in P and e, p = 1 … 5:
+        // the split loop against nalgebra's product and against the loop it replaced, a select per entry.
+        let special = [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e-300,
+            -1e300,
+            1.0,
+        ];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for seed in 0..400usize {
+            let p = 1 + seed % 5;
+            let value = |k: usize| {
+                let h = (seed * 7919 + k * 104_729) % 2003;
+                if seed.is_multiple_of(4) && h.is_multiple_of(11) {
+                    special[h % special.len()]
+                } else {
+                    h as f64 / 997.0 - 1.0
+                }
+            };
+            let pm = DMatrix::from_fn(p, p, |r, c| value(r * p + c));
+            let e = DVector::from_fn(p, |r, _| value(100 + r));
+            let mut found = vec![7.0; p];
+            riccati_product(pm.as_slice(), e.as_slice(), &mut found);
+            let mut select = vec![7.0; p];
+            for (c, (&ec, column)) in e.iter().zip(pm.as_slice().chunks_exact(p)).enumerate() {
+                for (out, &entry) in select.iter_mut().zip(column) {
+                    *out = if c == 0 { ec * entry } else { ec * entry + *out };
+                }
+            }
+            assert_eq!(bits(&found), bits(&select), "seed {seed}");
+            let reference = &pm * &e;
+            let nan_free = found.iter().all(|v| !v.is_nan());
+            if nan_free {
+                assert_eq!(bits(&found), bits(reference.as_slice()), "seed {seed}");
+            } else {
+                assert_eq!(
+                    found.iter().map(|v| v.is_nan()).collect::<Vec<_>>(),
+                    reference.iter().map(|v| v.is_nan()).collect::<Vec<_>>()
+                );
+            }
+        }
+        // p = 0 writes nothing.
+        let mut empty: [f64; 0] = [];
+        riccati_product(&[], &[], &mut empty);
+    }
+}
