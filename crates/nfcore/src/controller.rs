@@ -489,7 +489,7 @@ where
 
         // Nothing can fail from here: commit.
         self.commit();
-        self.sigma.copy_from(&self.next_sigma);
+        copy_values(self.sigma.as_mut_slice(), self.next_sigma.as_slice());
         self.lyapunov = lyapunov;
         // Saturating: a total restored near u64::MAX stays there rather than overflow (a panic in debug builds).
         let c = &mut self.counters;
@@ -561,7 +561,7 @@ where
     /// Makes the working firing strengths and control the last step's.
     fn commit(&mut self) {
         self.live = !self.live;
-        self.u.copy_from(&self.next_u);
+        copy_values(self.u.as_mut_slice(), self.next_u.as_slice());
     }
 
     /// The firing strengths of the last successful step.
@@ -712,8 +712,8 @@ where
                 coupling_scale: T::one(),
             }
         };
-        self.g_supervised.copy_from(&self.g_hat);
-        self.next_u.copy_from(&self.rhs);
+        copy_values(self.g_supervised.as_mut_slice(), self.g_hat.as_slice());
+        copy_values(self.next_u.as_mut_slice(), self.rhs.as_slice());
         if !solve_in_place(&mut self.g_hat, &mut self.next_u) {
             return Err(Error::Singular("decoupling matrix G^ after the supervisor"));
         }
@@ -819,6 +819,15 @@ fn riccati_product<T: Real>(pm: &[T], e: &[T], pe: &mut [T]) {
                 *out = ec * entry + *out;
             }
         }
+    }
+}
+
+/// Copies `source` into `destination` (buffers of one size): nalgebra's `copy_from` tests the shapes, a panic
+/// path, and copies entry by entry through its strides.
+#[inline(always)]
+fn copy_values<T: Copy>(destination: &mut [T], source: &[T]) {
+    for (out, &value) in destination.iter_mut().zip(source) {
+        *out = value;
     }
 }
 
