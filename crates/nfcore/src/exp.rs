@@ -157,7 +157,7 @@ fn exp4(values: &mut [f64; 4]) {
 
 /// `a` where `mask` is all ones, `b` where it is zero, by the bits.
 #[inline(always)]
-fn select(mask: u64, a: f64, b: f64) -> f64 {
+pub(crate) fn select(mask: u64, a: f64, b: f64) -> f64 {
     f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
@@ -165,27 +165,26 @@ fn select(mask: u64, a: f64, b: f64) -> f64 {
 pub(crate) const LANES: usize = 16;
 
 /// Up to [`LANES`] exponential labels, lane by lane: each a Gaussian `exp(−((s − c)/σ)²)` (`gaussian`, `divisor`
-/// σ) or a sigmoid `1/(1 + exp(k (s − c)))` (`slope` k, negated for a rising one), at its input's value `s`.
-#[derive(Clone, Copy, Debug)]
+/// σ) or a sigmoid `1/(1 + exp(k (s − c)))` (`slope` k, negated for a rising one).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Labels {
-    pub(crate) s: [f64; LANES],
     pub(crate) centre: [f64; LANES],
     pub(crate) divisor: [f64; LANES],
     pub(crate) slope: [f64; LANES],
     pub(crate) gaussian: [bool; LANES],
 }
 
-/// The degrees of `labels`: the operations of `Membership::degree` for each (the same value), lane by lane, with
-/// the exponentials together (see the module's comment). All lanes in one call, so that their dependency chains
-/// (two divisions and the exponential's ten operations) overlap.
+/// The degrees of `labels` at their inputs' values `s`: the operations of `Membership::degree` for each (the same
+/// value), lane by lane, with the exponentials together (see the module's comment). All lanes in one call, so that
+/// their dependency chains (two divisions and the exponential's ten operations) overlap.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))]
-pub(crate) fn label_degrees(labels: &Labels) -> [f64; LANES] {
+pub(crate) fn label_degrees(labels: &Labels, s: &[f64; LANES]) -> [f64; LANES] {
     // Both forms in every lane and a select of the bits: branches per lane (to skip the division) would keep
     // the lanes out of vector registers.
     let mut values = [0.0; LANES];
     let mut masks = [0_u64; LANES];
     for (k, (value, mask)) in values.iter_mut().zip(masks.iter_mut()).enumerate() {
-        let d = labels.s[k] - labels.centre[k];
+        let d = s[k] - labels.centre[k];
         let z = d / labels.divisor[k];
         *mask = if labels.gaussian[k] { u64::MAX } else { 0 };
         *value = select(*mask, -z * z, labels.slope[k] * d);

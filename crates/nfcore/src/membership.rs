@@ -14,6 +14,8 @@
 //! bisection. `b = 1` and `b = 2` take fast paths without `powf`.
 
 use crate::error::{Error, Result, finite, positive};
+#[cfg(feature = "std")]
+use crate::exp::{LANES, select};
 use crate::real::Real;
 
 /// The shape function `L = R` of an LR set, (14).
@@ -396,10 +398,42 @@ impl<T: Real> LrSet<T> {
         match self.shape {
             // The paper's labels (23) without the general shape's dispatch: the value of `eval`, whose |x|² is
             // x² exactly (and NaN stays NaN).
-            Shape::TypeIII { b } if b == T::lit(2.0) => T::one() / (T::one() + x * x),
+            Shape::TypeIII { b } if b == T::lit(2.0) => type_iii_b2(x),
             shape => shape.eval(x),
         }
     }
+}
+
+/// TYPE III with `b = 2` of (14), the paper's labels (23): `1/(1 + x²)`, the value of [`Shape::eval`] (whose `|x|²`
+/// is `x²` exactly, and NaN stays NaN).
+#[inline(always)]
+fn type_iii_b2<T: Real>(x: T) -> T {
+    T::one() / (T::one() + x * x)
+}
+
+/// Up to [`LANES`] LR labels of TYPE III with `b = 2` (23) in `f64`, lane by lane: centre, left and right spreads.
+#[cfg(feature = "std")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LrLanes {
+    pub(crate) centre: [f64; LANES],
+    pub(crate) left: [f64; LANES],
+    pub(crate) right: [f64; LANES],
+}
+
+/// The degrees (12) of `labels` at their inputs' values `s`, the bits of [`LrSet::degree`] for each, without its
+/// branches so that the lanes share vector registers: the side's distance is `|s − c|` (the rounded `c − s` and
+/// `s − c` differ only in sign), its spread chosen by `s ≤ c` in the bits (a select of two loads would become a
+/// load from a selected address, lane by lane). NaN stays NaN, ±∞ give 0.
+#[cfg(feature = "std")]
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))]
+pub(crate) fn lr_degrees(labels: &LrLanes, s: &[f64; LANES]) -> [f64; LANES] {
+    let mut values = [0.0; LANES];
+    for (k, value) in values.iter_mut().enumerate() {
+        let left = if s[k] <= labels.centre[k] { u64::MAX } else { 0 };
+        let spread = select(left, labels.left[k], labels.right[k]);
+        *value = type_iii_b2((s[k] - labels.centre[k]).abs() / spread);
+    }
+    values
 }
 
 /// A membership function of an antecedent: any LR set, or the Gaussian and sigmoids of the robot example (§7).

@@ -14,14 +14,18 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 use crate::dims::dim;
 use crate::error::{Error, Result, same_size};
+#[cfg(feature = "std")]
+use crate::exp::{LANES, Labels, label_degrees};
 use crate::limits::MAX_RULES;
 use crate::membership::Membership;
+#[cfg(feature = "std")]
+use crate::membership::{LrLanes, Shape, lr_degrees};
 use crate::real::Real;
 
 /// A grid rule base over `K` inputs with `L` labels in all and `M = Π L_k` rules.
 ///
 /// `K`, `L` and `M` are nalgebra dimensions: `Const<_>` for firmware (no heap), `Dyn` with the `alloc` feature.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct GridRuleBase<T, K, L, M>
 where
     T: Real,
@@ -38,6 +42,30 @@ where
     labels: OVector<Membership<T>, L>,
     /// The number of rules `m`.
     rules: M,
+    /// The labels' constants lane by lane, when their degrees can be evaluated together (`std` builds: on
+    /// `no_std` targets a rule base holds its labels only). Derived from `labels`, so it compares equal whenever
+    /// they do.
+    #[cfg(feature = "std")]
+    lanes: Option<Lanes>,
+}
+
+/// The fields that define the rule base; the lanes are derived from them.
+impl<T, K, L, M> core::fmt::Debug for GridRuleBase<T, K, L, M>
+where
+    T: Real,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<K> + Allocator<L>,
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("GridRuleBase")
+            .field("inputs", &self.inputs)
+            .field("counts", &self.counts)
+            .field("labels", &self.labels)
+            .field("rules", &self.rules)
+            .finish()
+    }
 }
 
 impl<T, K, L, M> GridRuleBase<T, K, L, M>
@@ -89,6 +117,8 @@ where
             counts: OVector::from_iterator_generic(k, U1, labels.iter().map(|set| set.len())),
             labels: OVector::from_iterator_generic(l, U1, labels.iter().flat_map(|set| set.iter().copied())),
             rules: m,
+            #[cfg(feature = "std")]
+            lanes: Lanes::new(inputs, labels),
         })
     }
 
@@ -191,7 +221,7 @@ where
         *first = T::one();
         let mut len = 1;
         let mut labels = self.labels.as_slice();
-        let together = degrees(labels, self.inputs.as_slice(), self.counts.as_slice(), state);
+        let together = self.degrees(state);
         let mut offset = 0;
         // Over slices: nalgebra's iterators over the two K-vectors cost some 40 instructions an input.
         for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
@@ -225,6 +255,29 @@ where
             offset += count;
         }
     }
+
+    /// The degrees of every label at `state`, when the rule base has [`Lanes`] (`std` builds): evaluated together,
+    /// in vector registers where the CPU has them, with the bits of [`Membership::degree`]; `None` otherwise, and
+    /// the caller takes [`Membership::degree`] label by label. Label by label, the first input's first.
+    #[inline(always)]
+    fn degrees(&self, state: &[T]) -> Option<[T; 16]> {
+        #[cfg(feature = "std")]
+        {
+            let lanes = self.lanes.as_ref()?;
+            let s = lanes
+                .inputs
+                .map(|input| state.get(input).copied().unwrap_or_else(T::zero));
+            Some(match &lanes.labels {
+                LaneLabels::Exponential(labels) => label_degrees(labels, &s.map(|s| s.to_f64())).map(T::lit),
+                LaneLabels::Lr(labels) => lr_degrees(labels, &s.map(|s| s.to_f64())).map(T::lit),
+            })
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            let _ = state;
+            None
+        }
+    }
 }
 
 /// One input's step of [`GridRuleBase::tensor_product`]: `grid` (`len · L_k` entries, the first `len` the partial
@@ -250,68 +303,93 @@ fn input_product<T: Real>(grid: &mut [T], len: usize, degree: impl Fn(usize) -> 
     scale_in_place(head, degree(0));
 }
 
-/// The degrees of every label of a rule base at `state`, when they are all exponential shapes (Gaussian,
-/// sigmoid), at most [`LANES`], and the scalar is `f64` (`std` builds): evaluated together by [`label_degrees`],
-/// in vector registers where the CPU has FMA, with the bits of [`Membership::degree`] (whose `f64::exp` is
-/// glibc's); `None` otherwise, and the caller takes [`Membership::degree`] label by label. `inputs` and
-/// `counts` are the rule base's: label by label, the first input's first.
-///
-/// [`LANES`]: crate::exp::LANES
-/// [`label_degrees`]: crate::exp::label_degrees
-#[inline(always)]
-fn degrees<T: Real>(labels: &[Membership<T>], inputs: &[usize], counts: &[usize], state: &[T]) -> Option<[T; 16]> {
-    #[cfg(feature = "std")]
-    {
-        use crate::exp::{LANES, Labels, label_degrees};
+/// The constants of a rule base's labels lane by lane, for [`GridRuleBase::degrees`]: built once with the rule
+/// base, so that a step only writes each lane's input value.
+#[cfg(feature = "std")]
+#[derive(Clone, Debug, PartialEq)]
+struct Lanes {
+    /// The state index that each lane's label reads.
+    inputs: [usize; LANES],
+    labels: LaneLabels,
+}
+
+/// The labels' kind, which decides how the lanes are evaluated.
+#[cfg(feature = "std")]
+#[derive(Clone, Debug, PartialEq)]
+enum LaneLabels {
+    /// Exponential shapes (Gaussian, sigmoid) in `f64`: [`label_degrees`], whose exponentials are glibc's `exp`.
+    Exponential(Labels),
+    /// LR sets of TYPE III with `b = 2`, the paper's (23), in `f64`: [`lr_degrees`].
+    Lr(LrLanes),
+}
+
+#[cfg(feature = "std")]
+impl Lanes {
+    /// The lanes of the labels `labels[k]` of the inputs `inputs[k]`, when the scalar is `f64` and there are at most
+    /// [`LANES`] labels, all exponential or all LR of TYPE III with `b = 2`; `None` otherwise. Unused lanes repeat
+    /// the first label (an argument in the exponential's fast range when its is).
+    fn new<T: Real>(inputs: &[usize], labels: &[&[Membership<T>]]) -> Option<Self> {
         use core::any::TypeId;
-        if TypeId::of::<T>() != TypeId::of::<f64>() || labels.is_empty() || labels.len() > LANES {
-            return None;
-        }
-        // An LR label (the paper's rule bases) leaves before the lanes are set up.
-        if labels.iter().any(|label| matches!(label, Membership::Lr(_))) {
-            return None;
-        }
-        let mut lanes = Labels {
-            s: [0.0; LANES],
-            centre: [0.0; LANES],
-            divisor: [1.0; LANES],
-            slope: [0.0; LANES],
-            gaussian: [false; LANES],
+        let all = || {
+            inputs
+                .iter()
+                .zip(labels)
+                .flat_map(|(&input, set)| set.iter().map(move |label| (input, label)))
         };
-        let mut k = 0;
-        for (&input, &count) in inputs.iter().zip(counts) {
-            let s = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
-            for _ in 0..count {
-                let (centre, divisor, slope, gaussian) = match *labels.get(k)? {
+        let count = all().count();
+        if count == 0 || count > LANES {
+            return None;
+        }
+        let lane = |j: usize| all().nth(if j < count { j } else { 0 });
+        let mut lane_inputs = [0; LANES];
+        for (j, input) in lane_inputs.iter_mut().enumerate() {
+            *input = lane(j)?.0;
+        }
+        let lr = |label: &Membership<T>| match label {
+            Membership::Lr(set) => matches!(set.shape(), Shape::TypeIII { b } if b == T::lit(2.0)).then_some(*set),
+            _ => None,
+        };
+        if TypeId::of::<T>() != TypeId::of::<f64>() {
+            return None;
+        }
+        let labels = if all().all(|(_, label)| lr(label).is_some()) {
+            let mut lanes = LrLanes {
+                centre: [0.0; LANES],
+                left: [1.0; LANES],
+                right: [1.0; LANES],
+            };
+            for j in 0..LANES {
+                let set = lr(lane(j)?.1)?;
+                lanes.centre[j] = set.centre().to_f64();
+                lanes.left[j] = set.left().to_f64();
+                lanes.right[j] = set.right().to_f64();
+            }
+            LaneLabels::Lr(lanes)
+        } else {
+            let mut lanes = Labels {
+                centre: [0.0; LANES],
+                divisor: [1.0; LANES],
+                slope: [0.0; LANES],
+                gaussian: [false; LANES],
+            };
+            for j in 0..LANES {
+                let (centre, divisor, slope, gaussian) = match *lane(j)?.1 {
                     Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
                     Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
                     Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
                     Membership::Lr(_) => return None,
                 };
-                if k < LANES {
-                    lanes.s[k] = s;
-                    lanes.centre[k] = centre.to_f64();
-                    lanes.divisor[k] = divisor.to_f64();
-                    lanes.slope[k] = slope.to_f64();
-                    lanes.gaussian[k] = gaussian;
-                }
-                k += 1;
+                lanes.centre[j] = centre.to_f64();
+                lanes.divisor[j] = divisor.to_f64();
+                lanes.slope[j] = slope.to_f64();
+                lanes.gaussian[j] = gaussian;
             }
-        }
-        // Unused lanes repeat the first label (an argument in the exponential's fast range when its is).
-        for j in k..LANES {
-            lanes.s[j] = lanes.s[0];
-            lanes.centre[j] = lanes.centre[0];
-            lanes.divisor[j] = lanes.divisor[0];
-            lanes.slope[j] = lanes.slope[0];
-            lanes.gaussian[j] = lanes.gaussian[0];
-        }
-        Some(label_degrees(&lanes).map(T::lit))
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        let _ = (labels, inputs, counts, state);
-        None
+            LaneLabels::Exponential(lanes)
+        };
+        Some(Self {
+            inputs: lane_inputs,
+            labels,
+        })
     }
 }
 
@@ -382,6 +460,13 @@ mod tests {
         Membership::lr(c, 1.0, 1.0, Shape::TypeI { b: 1.0 }).unwrap()
     }
 
+    /// The degrees evaluated together of one input's labels at `s`, if they take that path.
+    fn together<T: Real>(labels: &[Membership<T>], s: T) -> Option<[T; 16]> {
+        GridRuleBase::<T, Dyn, Dyn, Dyn>::new(&[0], &[labels])
+            .unwrap()
+            .degrees(&[s])
+    }
+
     #[test]
     fn exponential_labels_together_give_the_degrees_one_by_one() {
         // The robot's four labels (and mixed orders, fewer labels, steep slopes, narrow widths) over inputs from
@@ -410,8 +495,8 @@ mod tests {
         inputs.extend([-1e6, -40.0, -1e-20, 0.0, 1e-20, 40.0, 1e6, 0.6, -1.0]);
         for labels in &sets {
             for &s in &inputs {
-                let together = degrees(labels, &[0], &[labels.len()], &[s]).unwrap();
-                for (label, &found) in labels.iter().zip(&together) {
+                let degrees = together(labels, s).unwrap();
+                for (label, &found) in labels.iter().zip(&degrees) {
                     let expected = label.degree(s);
                     if glibc {
                         assert_eq!(found.to_bits(), expected.to_bits(), "{label:?} at {s}");
@@ -426,9 +511,57 @@ mod tests {
         }
         // Not for LR labels, more than sixteen, or `f32`.
         let mixed = [Membership::gaussian(0.0, 1.0).unwrap(), triangle(0.0)];
-        assert!(degrees(&mixed, &[0], &[2], &[0.5]).is_none());
-        assert!(degrees(&[Membership::gaussian(0.0, 1.0).unwrap(); 17], &[0], &[17], &[0.5]).is_none());
-        assert!(degrees(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], &[0], &[2], &[0.5]).is_none());
+        assert!(together(&mixed, 0.5).is_none());
+        assert!(together(&[Membership::gaussian(0.0, 1.0).unwrap(); 17], 0.5).is_none());
+        assert!(together(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], 0.5).is_none());
+    }
+
+    #[test]
+    fn lr_labels_together_give_the_bits_of_the_degrees_one_by_one() {
+        // TYPE III, b = 2 (the paper's labels (23)) with unequal spreads, over inputs on both
+        // sides of every centre, at the centres, the exact zeros, ±∞ (the limits, 0) and NaN (NaN).
+        fn check(labels: &[Membership<f64>], inputs: &[f64]) {
+            for &s in inputs {
+                let degrees = together(labels, s).unwrap();
+                for (label, &found) in labels.iter().zip(&degrees) {
+                    let expected = label.degree(s);
+                    let same = found.to_bits() == expected.to_bits();
+                    assert!(same || (found.is_nan() && expected.is_nan()), "{label:?} at {s}");
+                }
+            }
+        }
+        let shape = Shape::TypeIII { b: 2.0 };
+        let labels: Vec<Membership<f64>> = [(-1.0, 0.5, 0.7), (-0.3, 0.2, 1e-3), (0.0, 1.0, 1.0), (0.4, 3.0, 0.1)]
+            .iter()
+            .map(|&(c, left, right)| Membership::lr(c, left, right, shape).unwrap())
+            .collect();
+        let mut inputs: Vec<f64> = (-3000..=3000).map(|k| f64::from(k) * 1e-3 + 1e-4).collect();
+        inputs.extend([
+            -1.0,
+            -0.3,
+            0.0,
+            -0.0,
+            0.4,
+            1e-300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ]);
+        check(&labels, &inputs);
+        assert_eq!(together(&labels, f64::INFINITY).unwrap()[..4], [0.0; 4]);
+        assert!(together(&labels, f64::NAN).unwrap()[..4].iter().all(|d| d.is_nan()));
+        // Not for other shapes, exponents or `f32`.
+        let labels32 = [Membership::lr(0.0_f32, 1.0, 2.0, Shape::TypeIII { b: 2.0 }).unwrap(); 2];
+        assert!(together(&labels32, 0.5).is_none());
+        assert!(
+            together(
+                &[Membership::lr(0.0, 1.0, 1.0, Shape::TypeIII { b: 3.0 }).unwrap()],
+                0.5
+            )
+            .is_none()
+        );
+        assert!(together(&[triangle(0.0)], 0.5).is_none());
     }
 
     #[test]
