@@ -218,11 +218,14 @@ where
         let Some(first) = strengths.first_mut() else {
             return;
         };
+        // Every label's degree first, together where `degrees` can (their exponentials in one call).
+        if let Some(degrees) = self.degrees(state) {
+            product_of_degrees(&degrees, self.counts.as_slice(), strengths);
+            return;
+        }
         *first = T::one();
         let mut len = 1;
         let mut labels = self.labels.as_slice();
-        let together = self.degrees(state);
-        let mut offset = 0;
         // Over slices: nalgebra's iterators over the two K-vectors cost some 40 instructions an input.
         for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
             let s = state.get(input).copied().unwrap_or_else(T::zero);
@@ -233,12 +236,8 @@ where
             let Some(grid) = strengths.get_mut(..len * count) else {
                 return;
             };
-            // Every label's degree first, together where `degrees` can (their exponentials in one call), else
-            // label by label as the blocks take them.
-            if let Some(values) = &together {
-                let values = values.get(offset..offset + count).unwrap_or(&[]);
-                input_product(grid, len, |l| values.get(l).copied().unwrap_or_else(T::zero));
-            } else if len == 1 {
+            // Label by label as the blocks take them.
+            if len == 1 {
                 let partial = grid.first().copied().unwrap_or_else(T::one);
                 for (out, label) in grid.iter_mut().zip(own) {
                     *out = partial * label.degree(s);
@@ -252,7 +251,6 @@ where
                 }
             }
             len *= count;
-            offset += count;
         }
     }
 
@@ -280,27 +278,88 @@ where
     }
 }
 
-/// One input's step of [`GridRuleBase::tensor_product`]: `grid` (`len · L_k` entries, the first `len` the partial
-/// products so far) filled with the products by the degrees `degree(l)` of its labels `l`.
+/// [`GridRuleBase::tensor_product`] from every label's degree, `degrees` (label by label, the first input's first;
+/// `counts` the labels of each input): the first two inputs as one outer product `A^(i + L_1 j) = d_1i · d_2j` (the
+/// partial product `1 · d_1i` is `d_1i` exactly), each further input by [`input_product`].
 #[inline(always)]
-fn input_product<T: Real>(grid: &mut [T], len: usize, degree: impl Fn(usize) -> T) {
-    if len == 1 {
-        // The first input (one partial product, 1): each entry is the label's degree times it, the products
-        // below without a loop per block.
-        let partial = grid.first().copied().unwrap_or_else(T::one);
-        for (l, out) in grid.iter_mut().enumerate() {
-            *out = partial * degree(l);
-        }
+fn product_of_degrees<T: Real>(degrees: &[T], counts: &[usize], strengths: &mut [T]) {
+    let Some((&first, counts)) = counts.split_first() else {
         return;
+    };
+    let Some((own, mut degrees)) = degrees.split_at_checked(first) else {
+        return;
+    };
+    let Some((&second, counts)) = counts.split_first() else {
+        strengths.iter_mut().zip(own).for_each(|(out, &degree)| *out = degree);
+        return;
+    };
+    let Some((next, rest)) = degrees.split_at_checked(second) else {
+        return;
+    };
+    degrees = rest;
+    // The robot's four labels and the paper's five with their count known to the compiler, which unrolls the
+    // blocks.
+    if let Ok(own) = <&[T; 4]>::try_from(own) {
+        outer_product(strengths, own, next);
+    } else if let Ok(own) = <&[T; 5]>::try_from(own) {
+        outer_product(strengths, own, next);
+    } else {
+        outer_product(strengths, own, next);
     }
-    let Some((head, tail)) = grid.split_at_mut_checked(len) else {
+    let mut len = first * second;
+    for &count in counts {
+        let (Some((own, rest)), Some(grid)) = (degrees.split_at_checked(count), strengths.get_mut(..len * count))
+        else {
+            return;
+        };
+        degrees = rest;
+        input_product(grid, len, own);
+        len *= count;
+    }
+}
+
+/// `out_(i + L_1 j) = first_i · second_j` for the first two inputs' degrees.
+#[inline(always)]
+fn outer_product<T: Real>(out: &mut [T], first: &[T], second: &[T]) {
+    // `first` is never empty (every input has a label, by construction); `max` lets the compiler see it too.
+    for (block, &d2) in out.chunks_exact_mut(first.len().max(1)).zip(second) {
+        for (out, &d1) in block.iter_mut().zip(first) {
+            *out = d1 * d2;
+        }
+    }
+}
+
+/// One input's step of the tensor product: `grid` (`len · L_k` entries, the first `len` the partial products so
+/// far) filled with the products by the degrees of its labels, `degrees`; from [`WIDE`] entries in one dispatched
+/// call for all its blocks.
+#[inline(always)]
+fn input_product<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
+    if cfg!(feature = "std") && grid.len() >= WIDE {
+        input_product_dispatched(grid, len, degrees);
+    } else {
+        input_product_inline(grid, len, degrees);
+    }
+}
+
+#[inline(always)]
+fn input_product_inline<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
+    let (Some((head, tail)), Some((&first, rest))) = (grid.split_at_mut_checked(len), degrees.split_first()) else {
         return;
     };
     // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
-    for (l, block) in tail.chunks_exact_mut(len.max(1)).enumerate() {
-        scale(block, head, degree(l + 1));
+    for (block, &degree) in tail.chunks_exact_mut(len.max(1)).zip(rest) {
+        scale_inline(block, head, degree);
     }
-    scale_in_place(head, degree(0));
+    scale_in_place_inline(head, first);
+}
+
+/// [`input_product_inline`], compiled for the CPU found at run time.
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
+fn input_product_dispatched<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
+    input_product_inline(grid, len, degrees);
 }
 
 /// The constants of a rule base's labels lane by lane, for [`GridRuleBase::degrees`]: built once with the rule
@@ -393,9 +452,10 @@ impl Lanes {
     }
 }
 
-/// The block length from which the tensor product's products take the copies compiled for the CPU found at run
-/// time (AVX2, AVX-512; `std` builds only): shorter blocks stay inline, where a dispatched call would cost more than
-/// it saves. The copies multiply the same numbers: the same bits.
+/// The block length (or, from the degrees together, the input's grid length) from which the tensor product's
+/// products take the copies compiled for the CPU found at run time (AVX2, AVX-512; `std` builds only): shorter ones
+/// stay inline, where a dispatched call would cost more than it saves. The copies multiply the same numbers: the
+/// same bits.
 const WIDE: usize = 64;
 
 /// `out_k = partial_k · degree`: one block of the tensor product.
@@ -582,20 +642,61 @@ mod tests {
     }
 
     #[test]
-    fn long_blocks_have_the_bits_of_the_products_in_input_order() {
-        // 4 inputs × 4 labels: the last input's blocks are 64 long and take the dispatched products.
-        let labels = [triangle(-1.0), triangle(-0.3), triangle(0.4), triangle(1.0)];
-        let sets: [&[Membership<f64>]; 4] = [&labels; 4];
-        let base = GridRuleBase::<f64, Const<4>, Const<16>, Const<256>>::new(&[0, 1, 2, 3], &sets).unwrap();
-        let state = [0.1, -0.55, 0.7, 0.2];
-        let mut strengths = [0.0; 256];
-        base.firing_strengths(&state, &mut strengths).unwrap();
-        let mut rule = [0; 4];
-        for (j, &strength) in strengths.iter().enumerate() {
-            base.rule_labels(j, &mut rule).unwrap();
-            let expected = (0..4).fold(1.0, |product, k| product * labels[rule[k]].degree(state[k]));
-            assert_eq!(strength.to_bits(), expected.to_bits(), "rule {j}");
+    fn strengths_have_the_bits_of_the_products_in_input_order() {
+        // Each label kind (label by label, exponential and LR lanes together) on 1 to 4 inputs of 2 to 5 labels,
+        // the robot's 4 × 4 (the last input's blocks 64 long, the dispatched products) and the pendulum's 5 × 5
+        // among them, at states with exact zeros, ±∞ and NaN: every strength ((1 · d1) · d2) · d3 … bit for bit.
+        let lr = |c: f64, left: f64| Membership::lr(c, left, 0.7, Shape::TypeIII { b: 2.0 }).unwrap();
+        let exponential = [
+            Membership::sigmoid_falling(-1.0, 5.0).unwrap(),
+            Membership::gaussian(-0.6, 1.0).unwrap(),
+            Membership::gaussian(0.6, 1.0).unwrap(),
+            Membership::sigmoid_rising(1.0, 5.0).unwrap(),
+            Membership::gaussian(0.1, 0.3).unwrap(),
+        ];
+        let kinds = [
+            [
+                triangle(-1.0),
+                triangle(-0.3),
+                triangle(0.4),
+                triangle(1.0),
+                triangle(2.0),
+            ],
+            exponential,
+            [lr(-1.0, 0.5), lr(-0.5, 0.5), lr(0.0, 0.2), lr(0.5, 1.0), lr(1.0, 0.5)],
+        ];
+        let states = [
+            [0.1, -0.55, 0.7, 0.2],
+            [0.0, -0.0, 1e-300, -3.0],
+            [f64::INFINITY, f64::NEG_INFINITY, 0.5, f64::NAN],
+        ];
+        let shapes: [&[usize]; 6] = [&[4], &[5, 5], &[3, 2], &[2, 5, 3], &[4, 4, 4, 4], &[5, 2, 3, 2]];
+        let mut paths = [0; 2];
+        for labels in &kinds {
+            for counts in shapes {
+                let sets: Vec<&[Membership<f64>]> = counts.iter().map(|&count| &labels[..count]).collect();
+                let inputs: Vec<usize> = (0..counts.len()).rev().collect();
+                let base = GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&inputs, &sets).unwrap();
+                for state in &states {
+                    paths[usize::from(base.degrees(state).is_some())] += 1;
+                    let mut strengths = vec![0.0; base.rules()];
+                    base.firing_strengths(state, &mut strengths).unwrap();
+                    let mut rule = vec![0; counts.len()];
+                    for (j, &strength) in strengths.iter().enumerate() {
+                        base.rule_labels(j, &mut rule).unwrap();
+                        let expected = (0..counts.len())
+                            .fold(1.0, |product, k| product * labels[rule[k]].degree(state[inputs[k]]));
+                        let same = strength.to_bits() == expected.to_bits();
+                        assert!(
+                            same || (strength.is_nan() && expected.is_nan()),
+                            "rule {j} of {counts:?}"
+                        );
+                    }
+                }
+            }
         }
+        // Both paths taken: the triangles label by label, the others together.
+        assert_eq!(paths, [18, 36]);
     }
 
     #[test]
