@@ -14,14 +14,18 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 use crate::dims::dim;
 use crate::error::{Error, Result, same_size};
+#[cfg(feature = "std")]
+use crate::exp::{LANES, Labels, label_degrees};
 use crate::limits::MAX_RULES;
 use crate::membership::Membership;
+#[cfg(feature = "std")]
+use crate::membership::{LrLanes, Shape, lr_degrees};
 use crate::real::Real;
 
 /// A grid rule base over `K` inputs with `L` labels in all and `M = Π L_k` rules.
 ///
 /// `K`, `L` and `M` are nalgebra dimensions: `Const<_>` for firmware (no heap), `Dyn` with the `alloc` feature.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct GridRuleBase<T, K, L, M>
 where
     T: Real,
@@ -38,6 +42,30 @@ where
     labels: OVector<Membership<T>, L>,
     /// The number of rules `m`.
     rules: M,
+    /// The labels' constants lane by lane, when their degrees can be evaluated together (`std` builds: on
+    /// `no_std` targets a rule base holds its labels only). Derived from `labels`, so it compares equal whenever
+    /// they do.
+    #[cfg(feature = "std")]
+    lanes: Option<Lanes>,
+}
+
+/// The fields that define the rule base; the lanes are derived from them.
+impl<T, K, L, M> core::fmt::Debug for GridRuleBase<T, K, L, M>
+where
+    T: Real,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<K> + Allocator<L>,
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("GridRuleBase")
+            .field("inputs", &self.inputs)
+            .field("counts", &self.counts)
+            .field("labels", &self.labels)
+            .field("rules", &self.rules)
+            .finish()
+    }
 }
 
 impl<T, K, L, M> GridRuleBase<T, K, L, M>
@@ -89,6 +117,8 @@ where
             counts: OVector::from_iterator_generic(k, U1, labels.iter().map(|set| set.len())),
             labels: OVector::from_iterator_generic(l, U1, labels.iter().flat_map(|set| set.iter().copied())),
             rules: m,
+            #[cfg(feature = "std")]
+            lanes: Lanes::new(inputs, labels),
         })
     }
 
@@ -188,11 +218,14 @@ where
         let Some(first) = strengths.first_mut() else {
             return;
         };
+        // Every label's degree first, together where `degrees` can (their exponentials in one call).
+        if let Some(degrees) = self.degrees(state) {
+            product_of_degrees(&degrees, self.counts.as_slice(), strengths);
+            return;
+        }
         *first = T::one();
         let mut len = 1;
         let mut labels = self.labels.as_slice();
-        let together = degrees(labels, self.inputs.as_slice(), self.counts.as_slice(), state);
-        let mut offset = 0;
         // Over slices: nalgebra's iterators over the two K-vectors cost some 40 instructions an input.
         for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
             let s = state.get(input).copied().unwrap_or_else(T::zero);
@@ -203,12 +236,8 @@ where
             let Some(grid) = strengths.get_mut(..len * count) else {
                 return;
             };
-            // Every label's degree first, together where `degrees` can (their exponentials in one call), else
-            // label by label as the blocks take them.
-            if let Some(values) = &together {
-                let values = values.get(offset..offset + count).unwrap_or(&[]);
-                input_product(grid, len, |l| values.get(l).copied().unwrap_or_else(T::zero));
-            } else if len == 1 {
+            // Label by label as the blocks take them.
+            if len == 1 {
                 let partial = grid.first().copied().unwrap_or_else(T::one);
                 for (out, label) in grid.iter_mut().zip(own) {
                     *out = partial * label.degree(s);
@@ -222,102 +251,211 @@ where
                 }
             }
             len *= count;
-            offset += count;
+        }
+    }
+
+    /// The degrees of every label at `state`, when the rule base has [`Lanes`] (`std` builds): evaluated together,
+    /// in vector registers where the CPU has them, with the bits of [`Membership::degree`]; `None` otherwise, and
+    /// the caller takes [`Membership::degree`] label by label. Label by label, the first input's first.
+    #[inline(always)]
+    fn degrees(&self, state: &[T]) -> Option<[T; 16]> {
+        #[cfg(feature = "std")]
+        {
+            let lanes = self.lanes.as_ref()?;
+            let s = lanes
+                .inputs
+                .map(|input| state.get(input).copied().unwrap_or_else(T::zero));
+            Some(match &lanes.labels {
+                LaneLabels::Exponential(labels) => label_degrees(labels, &s.map(|s| s.to_f64())).map(T::lit),
+                LaneLabels::Lr(labels) => lr_degrees(labels, &s.map(|s| s.to_f64())).map(T::lit),
+            })
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            let _ = state;
+            None
         }
     }
 }
 
-/// One input's step of [`GridRuleBase::tensor_product`]: `grid` (`len · L_k` entries, the first `len` the partial
-/// products so far) filled with the products by the degrees `degree(l)` of its labels `l`.
+/// [`GridRuleBase::tensor_product`] from every label's degree, `degrees` (label by label, the first input's first;
+/// `counts` the labels of each input): the first two inputs as one outer product `A^(i + L_1 j) = d_1i · d_2j` (the
+/// partial product `1 · d_1i` is `d_1i` exactly), each further input by [`input_product`].
 #[inline(always)]
-fn input_product<T: Real>(grid: &mut [T], len: usize, degree: impl Fn(usize) -> T) {
-    if len == 1 {
-        // The first input (one partial product, 1): each entry is the label's degree times it, the products
-        // below without a loop per block.
-        let partial = grid.first().copied().unwrap_or_else(T::one);
-        for (l, out) in grid.iter_mut().enumerate() {
-            *out = partial * degree(l);
-        }
+fn product_of_degrees<T: Real>(degrees: &[T], counts: &[usize], strengths: &mut [T]) {
+    let Some((&first, counts)) = counts.split_first() else {
         return;
+    };
+    let Some((own, mut degrees)) = degrees.split_at_checked(first) else {
+        return;
+    };
+    let Some((&second, counts)) = counts.split_first() else {
+        strengths.iter_mut().zip(own).for_each(|(out, &degree)| *out = degree);
+        return;
+    };
+    let Some((next, rest)) = degrees.split_at_checked(second) else {
+        return;
+    };
+    degrees = rest;
+    // The robot's four labels and the paper's five with their count known to the compiler, which unrolls the
+    // blocks.
+    if let Ok(own) = <&[T; 4]>::try_from(own) {
+        outer_product(strengths, own, next);
+    } else if let Ok(own) = <&[T; 5]>::try_from(own) {
+        outer_product(strengths, own, next);
+    } else {
+        outer_product(strengths, own, next);
     }
-    let Some((head, tail)) = grid.split_at_mut_checked(len) else {
+    let mut len = first * second;
+    for &count in counts {
+        let (Some((own, rest)), Some(grid)) = (degrees.split_at_checked(count), strengths.get_mut(..len * count))
+        else {
+            return;
+        };
+        degrees = rest;
+        input_product(grid, len, own);
+        len *= count;
+    }
+}
+
+/// `out_(i + L_1 j) = first_i · second_j` for the first two inputs' degrees.
+#[inline(always)]
+fn outer_product<T: Real>(out: &mut [T], first: &[T], second: &[T]) {
+    // `first` is never empty (every input has a label, by construction); `max` lets the compiler see it too.
+    for (block, &d2) in out.chunks_exact_mut(first.len().max(1)).zip(second) {
+        for (out, &d1) in block.iter_mut().zip(first) {
+            *out = d1 * d2;
+        }
+    }
+}
+
+/// One input's step of the tensor product: `grid` (`len · L_k` entries, the first `len` the partial products so
+/// far) filled with the products by the degrees of its labels, `degrees`; from [`WIDE`] entries in one dispatched
+/// call for all its blocks.
+#[inline(always)]
+fn input_product<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
+    if cfg!(feature = "std") && grid.len() >= WIDE {
+        input_product_dispatched(grid, len, degrees);
+    } else {
+        input_product_inline(grid, len, degrees);
+    }
+}
+
+#[inline(always)]
+fn input_product_inline<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
+    let (Some((head, tail)), Some((&first, rest))) = (grid.split_at_mut_checked(len), degrees.split_first()) else {
         return;
     };
     // `len ≥ 1` always (every input has a label, by construction); `max` lets the compiler see it too.
-    for (l, block) in tail.chunks_exact_mut(len.max(1)).enumerate() {
-        scale(block, head, degree(l + 1));
+    for (block, &degree) in tail.chunks_exact_mut(len.max(1)).zip(rest) {
+        scale_inline(block, head, degree);
     }
-    scale_in_place(head, degree(0));
+    scale_in_place_inline(head, first);
 }
 
-/// The degrees of every label of a rule base at `state`, when they are all exponential shapes (Gaussian,
-/// sigmoid), at most [`LANES`], and the scalar is `f64` (`std` builds): evaluated together by [`label_degrees`],
-/// in vector registers where the CPU has FMA, with the bits of [`Membership::degree`] (whose `f64::exp` is
-/// glibc's); `None` otherwise, and the caller takes [`Membership::degree`] label by label. `inputs` and
-/// `counts` are the rule base's: label by label, the first input's first.
-///
-/// [`LANES`]: crate::exp::LANES
-/// [`label_degrees`]: crate::exp::label_degrees
-#[inline(always)]
-fn degrees<T: Real>(labels: &[Membership<T>], inputs: &[usize], counts: &[usize], state: &[T]) -> Option<[T; 16]> {
-    #[cfg(feature = "std")]
-    {
-        use crate::exp::{LANES, Labels, label_degrees};
+/// [`input_product_inline`], compiled for the CPU found at run time.
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
+fn input_product_dispatched<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
+    input_product_inline(grid, len, degrees);
+}
+
+/// The constants of a rule base's labels lane by lane, for [`GridRuleBase::degrees`]: built once with the rule
+/// base, so that a step only writes each lane's input value.
+#[cfg(feature = "std")]
+#[derive(Clone, Debug, PartialEq)]
+struct Lanes {
+    /// The state index that each lane's label reads.
+    inputs: [usize; LANES],
+    labels: LaneLabels,
+}
+
+/// The labels' kind, which decides how the lanes are evaluated.
+#[cfg(feature = "std")]
+#[derive(Clone, Debug, PartialEq)]
+enum LaneLabels {
+    /// Exponential shapes (Gaussian, sigmoid) in `f64`: [`label_degrees`], whose exponentials are glibc's `exp`.
+    Exponential(Labels),
+    /// LR sets of TYPE III with `b = 2`, the paper's (23), in `f64`: [`lr_degrees`].
+    Lr(LrLanes),
+}
+
+#[cfg(feature = "std")]
+impl Lanes {
+    /// The lanes of the labels `labels[k]` of the inputs `inputs[k]`, when the scalar is `f64` and there are at most
+    /// [`LANES`] labels, all exponential or all LR of TYPE III with `b = 2`; `None` otherwise. Unused lanes repeat
+    /// the first label (an argument in the exponential's fast range when its is).
+    fn new<T: Real>(inputs: &[usize], labels: &[&[Membership<T>]]) -> Option<Self> {
         use core::any::TypeId;
-        if TypeId::of::<T>() != TypeId::of::<f64>() || labels.is_empty() || labels.len() > LANES {
-            return None;
-        }
-        // An LR label (the paper's rule bases) leaves before the lanes are set up.
-        if labels.iter().any(|label| matches!(label, Membership::Lr(_))) {
-            return None;
-        }
-        let mut lanes = Labels {
-            s: [0.0; LANES],
-            centre: [0.0; LANES],
-            divisor: [1.0; LANES],
-            slope: [0.0; LANES],
-            gaussian: [false; LANES],
+        let all = || {
+            inputs
+                .iter()
+                .zip(labels)
+                .flat_map(|(&input, set)| set.iter().map(move |label| (input, label)))
         };
-        let mut k = 0;
-        for (&input, &count) in inputs.iter().zip(counts) {
-            let s = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
-            for _ in 0..count {
-                let (centre, divisor, slope, gaussian) = match *labels.get(k)? {
+        let count = all().count();
+        if count == 0 || count > LANES {
+            return None;
+        }
+        let lane = |j: usize| all().nth(if j < count { j } else { 0 });
+        let mut lane_inputs = [0; LANES];
+        for (j, input) in lane_inputs.iter_mut().enumerate() {
+            *input = lane(j)?.0;
+        }
+        let lr = |label: &Membership<T>| match label {
+            Membership::Lr(set) => matches!(set.shape(), Shape::TypeIII { b } if b == T::lit(2.0)).then_some(*set),
+            _ => None,
+        };
+        if TypeId::of::<T>() != TypeId::of::<f64>() {
+            return None;
+        }
+        let labels = if all().all(|(_, label)| lr(label).is_some()) {
+            let mut lanes = LrLanes {
+                centre: [0.0; LANES],
+                left: [1.0; LANES],
+                right: [1.0; LANES],
+            };
+            for j in 0..LANES {
+                let set = lr(lane(j)?.1)?;
+                lanes.centre[j] = set.centre().to_f64();
+                lanes.left[j] = set.left().to_f64();
+                lanes.right[j] = set.right().to_f64();
+            }
+            LaneLabels::Lr(lanes)
+        } else {
+            let mut lanes = Labels {
+                centre: [0.0; LANES],
+                divisor: [1.0; LANES],
+                slope: [0.0; LANES],
+                gaussian: [false; LANES],
+            };
+            for j in 0..LANES {
+                let (centre, divisor, slope, gaussian) = match *lane(j)?.1 {
                     Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
                     Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
                     Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
                     Membership::Lr(_) => return None,
                 };
-                if k < LANES {
-                    lanes.s[k] = s;
-                    lanes.centre[k] = centre.to_f64();
-                    lanes.divisor[k] = divisor.to_f64();
-                    lanes.slope[k] = slope.to_f64();
-                    lanes.gaussian[k] = gaussian;
-                }
-                k += 1;
+                lanes.centre[j] = centre.to_f64();
+                lanes.divisor[j] = divisor.to_f64();
+                lanes.slope[j] = slope.to_f64();
+                lanes.gaussian[j] = gaussian;
             }
-        }
-        // Unused lanes repeat the first label (an argument in the exponential's fast range when its is).
-        for j in k..LANES {
-            lanes.s[j] = lanes.s[0];
-            lanes.centre[j] = lanes.centre[0];
-            lanes.divisor[j] = lanes.divisor[0];
-            lanes.slope[j] = lanes.slope[0];
-            lanes.gaussian[j] = lanes.gaussian[0];
-        }
-        Some(label_degrees(&lanes).map(T::lit))
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        let _ = (labels, inputs, counts, state);
-        None
+            LaneLabels::Exponential(lanes)
+        };
+        Some(Self {
+            inputs: lane_inputs,
+            labels,
+        })
     }
 }
 
-/// The block length from which the tensor product's products take the copies compiled for the CPU found at run
-/// time (AVX2, AVX-512; `std` builds only): shorter blocks stay inline, where a dispatched call would cost more than
-/// it saves. The copies multiply the same numbers: the same bits.
+/// The block length (or, from the degrees together, the input's grid length) from which the tensor product's
+/// products take the copies compiled for the CPU found at run time (AVX2, AVX-512; `std` builds only): shorter ones
+/// stay inline, where a dispatched call would cost more than it saves. The copies multiply the same numbers: the
+/// same bits.
 const WIDE: usize = 64;
 
 /// `out_k = partial_k · degree`: one block of the tensor product.
@@ -382,6 +520,13 @@ mod tests {
         Membership::lr(c, 1.0, 1.0, Shape::TypeI { b: 1.0 }).unwrap()
     }
 
+    /// The degrees evaluated together of one input's labels at `s`, if they take that path.
+    fn together<T: Real>(labels: &[Membership<T>], s: T) -> Option<[T; 16]> {
+        GridRuleBase::<T, Dyn, Dyn, Dyn>::new(&[0], &[labels])
+            .unwrap()
+            .degrees(&[s])
+    }
+
     #[test]
     fn exponential_labels_together_give_the_degrees_one_by_one() {
         // The robot's four labels (and mixed orders, fewer labels, steep slopes, narrow widths) over inputs from
@@ -410,8 +555,8 @@ mod tests {
         inputs.extend([-1e6, -40.0, -1e-20, 0.0, 1e-20, 40.0, 1e6, 0.6, -1.0]);
         for labels in &sets {
             for &s in &inputs {
-                let together = degrees(labels, &[0], &[labels.len()], &[s]).unwrap();
-                for (label, &found) in labels.iter().zip(&together) {
+                let degrees = together(labels, s).unwrap();
+                for (label, &found) in labels.iter().zip(&degrees) {
                     let expected = label.degree(s);
                     if glibc {
                         assert_eq!(found.to_bits(), expected.to_bits(), "{label:?} at {s}");
@@ -426,9 +571,57 @@ mod tests {
         }
         // Not for LR labels, more than sixteen, or `f32`.
         let mixed = [Membership::gaussian(0.0, 1.0).unwrap(), triangle(0.0)];
-        assert!(degrees(&mixed, &[0], &[2], &[0.5]).is_none());
-        assert!(degrees(&[Membership::gaussian(0.0, 1.0).unwrap(); 17], &[0], &[17], &[0.5]).is_none());
-        assert!(degrees(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], &[0], &[2], &[0.5]).is_none());
+        assert!(together(&mixed, 0.5).is_none());
+        assert!(together(&[Membership::gaussian(0.0, 1.0).unwrap(); 17], 0.5).is_none());
+        assert!(together(&[Membership::gaussian(0.0_f32, 1.0).unwrap(); 2], 0.5).is_none());
+    }
+
+    #[test]
+    fn lr_labels_together_give_the_bits_of_the_degrees_one_by_one() {
+        // TYPE III, b = 2 (the paper's labels (23)) with unequal spreads, over inputs on both
+        // sides of every centre, at the centres, the exact zeros, ±∞ (the limits, 0) and NaN (NaN).
+        fn check(labels: &[Membership<f64>], inputs: &[f64]) {
+            for &s in inputs {
+                let degrees = together(labels, s).unwrap();
+                for (label, &found) in labels.iter().zip(&degrees) {
+                    let expected = label.degree(s);
+                    let same = found.to_bits() == expected.to_bits();
+                    assert!(same || (found.is_nan() && expected.is_nan()), "{label:?} at {s}");
+                }
+            }
+        }
+        let shape = Shape::TypeIII { b: 2.0 };
+        let labels: Vec<Membership<f64>> = [(-1.0, 0.5, 0.7), (-0.3, 0.2, 1e-3), (0.0, 1.0, 1.0), (0.4, 3.0, 0.1)]
+            .iter()
+            .map(|&(c, left, right)| Membership::lr(c, left, right, shape).unwrap())
+            .collect();
+        let mut inputs: Vec<f64> = (-3000..=3000).map(|k| f64::from(k) * 1e-3 + 1e-4).collect();
+        inputs.extend([
+            -1.0,
+            -0.3,
+            0.0,
+            -0.0,
+            0.4,
+            1e-300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ]);
+        check(&labels, &inputs);
+        assert_eq!(together(&labels, f64::INFINITY).unwrap()[..4], [0.0; 4]);
+        assert!(together(&labels, f64::NAN).unwrap()[..4].iter().all(|d| d.is_nan()));
+        // Not for other shapes, exponents or `f32`.
+        let labels32 = [Membership::lr(0.0_f32, 1.0, 2.0, Shape::TypeIII { b: 2.0 }).unwrap(); 2];
+        assert!(together(&labels32, 0.5).is_none());
+        assert!(
+            together(
+                &[Membership::lr(0.0, 1.0, 1.0, Shape::TypeIII { b: 3.0 }).unwrap()],
+                0.5
+            )
+            .is_none()
+        );
+        assert!(together(&[triangle(0.0)], 0.5).is_none());
     }
 
     #[test]
@@ -449,20 +642,61 @@ mod tests {
     }
 
     #[test]
-    fn long_blocks_have_the_bits_of_the_products_in_input_order() {
-        // 4 inputs × 4 labels: the last input's blocks are 64 long and take the dispatched products.
-        let labels = [triangle(-1.0), triangle(-0.3), triangle(0.4), triangle(1.0)];
-        let sets: [&[Membership<f64>]; 4] = [&labels; 4];
-        let base = GridRuleBase::<f64, Const<4>, Const<16>, Const<256>>::new(&[0, 1, 2, 3], &sets).unwrap();
-        let state = [0.1, -0.55, 0.7, 0.2];
-        let mut strengths = [0.0; 256];
-        base.firing_strengths(&state, &mut strengths).unwrap();
-        let mut rule = [0; 4];
-        for (j, &strength) in strengths.iter().enumerate() {
-            base.rule_labels(j, &mut rule).unwrap();
-            let expected = (0..4).fold(1.0, |product, k| product * labels[rule[k]].degree(state[k]));
-            assert_eq!(strength.to_bits(), expected.to_bits(), "rule {j}");
+    fn strengths_have_the_bits_of_the_products_in_input_order() {
+        // Each label kind (label by label, exponential and LR lanes together) on 1 to 4 inputs of 2 to 5 labels,
+        // the robot's 4 × 4 (the last input's blocks 64 long, the dispatched products) and the pendulum's 5 × 5
+        // among them, at states with exact zeros, ±∞ and NaN: every strength ((1 · d1) · d2) · d3 … bit for bit.
+        let lr = |c: f64, left: f64| Membership::lr(c, left, 0.7, Shape::TypeIII { b: 2.0 }).unwrap();
+        let exponential = [
+            Membership::sigmoid_falling(-1.0, 5.0).unwrap(),
+            Membership::gaussian(-0.6, 1.0).unwrap(),
+            Membership::gaussian(0.6, 1.0).unwrap(),
+            Membership::sigmoid_rising(1.0, 5.0).unwrap(),
+            Membership::gaussian(0.1, 0.3).unwrap(),
+        ];
+        let kinds = [
+            [
+                triangle(-1.0),
+                triangle(-0.3),
+                triangle(0.4),
+                triangle(1.0),
+                triangle(2.0),
+            ],
+            exponential,
+            [lr(-1.0, 0.5), lr(-0.5, 0.5), lr(0.0, 0.2), lr(0.5, 1.0), lr(1.0, 0.5)],
+        ];
+        let states = [
+            [0.1, -0.55, 0.7, 0.2],
+            [0.0, -0.0, 1e-300, -3.0],
+            [f64::INFINITY, f64::NEG_INFINITY, 0.5, f64::NAN],
+        ];
+        let shapes: [&[usize]; 6] = [&[4], &[5, 5], &[3, 2], &[2, 5, 3], &[4, 4, 4, 4], &[5, 2, 3, 2]];
+        let mut paths = [0; 2];
+        for labels in &kinds {
+            for counts in shapes {
+                let sets: Vec<&[Membership<f64>]> = counts.iter().map(|&count| &labels[..count]).collect();
+                let inputs: Vec<usize> = (0..counts.len()).rev().collect();
+                let base = GridRuleBase::<f64, Dyn, Dyn, Dyn>::new(&inputs, &sets).unwrap();
+                for state in &states {
+                    paths[usize::from(base.degrees(state).is_some())] += 1;
+                    let mut strengths = vec![0.0; base.rules()];
+                    base.firing_strengths(state, &mut strengths).unwrap();
+                    let mut rule = vec![0; counts.len()];
+                    for (j, &strength) in strengths.iter().enumerate() {
+                        base.rule_labels(j, &mut rule).unwrap();
+                        let expected = (0..counts.len())
+                            .fold(1.0, |product, k| product * labels[rule[k]].degree(state[inputs[k]]));
+                        let same = strength.to_bits() == expected.to_bits();
+                        assert!(
+                            same || (strength.is_nan() && expected.is_nan()),
+                            "rule {j} of {counts:?}"
+                        );
+                    }
+                }
+            }
         }
+        // Both paths taken: the triangles label by label, the others together.
+        assert_eq!(paths, [18, 36]);
     }
 
     #[test]
