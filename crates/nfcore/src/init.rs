@@ -217,10 +217,17 @@ fn power_of_two_scale<T: Real>(size: T) -> Option<T> {
     }
 }
 
+/// The QR sweeps the least-squares SVD may take before it reports [`Error::NoConvergence`].
+const SVD_ITERATIONS: usize = 10_000;
+
 fn solve<T: Real>(a: &DMatrix<T>, y: &DVector<T>, fit: Fit<T>) -> Result<DVector<T>> {
     match fit {
         Fit::MinimumNorm { tolerance } => {
-            let svd = a.clone().svd(true, true);
+            // Bounded: nalgebra's `svd` iterates until it converges, which a pathological matrix may never do.
+            let svd = a
+                .clone()
+                .try_svd(true, true, T::default_epsilon(), SVD_ITERATIONS)
+                .ok_or(Error::NoConvergence("least-squares SVD"))?;
             let cutoff = tolerance * svd.singular_values.max();
             svd.solve(y, cutoff)
                 .map_err(|_| Error::NoConvergence("least-squares SVD"))

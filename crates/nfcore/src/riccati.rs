@@ -419,12 +419,15 @@ mod tests {
         (found - expected).abs() / expected.abs()
     }
 
-    /// The eigenvalues' largest real part, by nalgebra's Schur form (independent of the Lyapunov test).
-    fn spectral_abscissa(m: &DMatrix<f64>) -> f64 {
-        m.complex_eigenvalues()
-            .iter()
-            .map(|l| l.re)
-            .fold(f64::NEG_INFINITY, f64::max)
+    /// The eigenvalues by nalgebra's Schur form, `None` where its QR iteration has not converged after 10 000
+    /// steps: unbounded (`complex_eigenvalues`) it cycles for ever on some random matrices.
+    fn eigenvalues(m: &DMatrix<f64>) -> Option<DVector<Complex<f64>>> {
+        nalgebra::Schur::try_new(m.clone(), f64::EPSILON, 10_000).map(|schur| schur.complex_eigenvalues())
+    }
+
+    /// The eigenvalues' largest real part (independent of the Lyapunov test), `None` as [`eigenvalues`].
+    fn spectral_abscissa(m: &DMatrix<f64>) -> Option<f64> {
+        Some(eigenvalues(m)?.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max))
     }
 
     /// `(jωI − A)⁻¹ b` of a companion matrix is `(1, s, …, s^(p−1)) / d(s)`: the weighted gain without any
@@ -593,13 +596,15 @@ mod tests {
             assert!(residual < 1e-7, "{alpha:?}: {residual}");
             assert!(Cholesky::new(other).is_some());
             let unstable = closed_loop(&a, &b, &other, gain);
-            assert!(spectral_abscissa(&DMatrix::from_iterator(2, 2, unstable.iter().copied())) > 0.0);
+            assert!(
+                spectral_abscissa(&DMatrix::from_iterator(2, 2, unstable.iter().copied())).is_some_and(|s| s > 0.0)
+            );
             assert!(!is_hurwitz(&unstable));
 
             let p = solve(&a, &b, &q, 0.5).expect("feasible").p;
             assert!((p - other).norm() > 10.0);
             let stable = closed_loop(&a, &b, &p, gain);
-            assert!(spectral_abscissa(&DMatrix::from_iterator(2, 2, stable.iter().copied())) < 0.0);
+            assert!(spectral_abscissa(&DMatrix::from_iterator(2, 2, stable.iter().copied())).is_some_and(|s| s < 0.0));
             assert!(is_hurwitz(&stable));
         }
     }
@@ -715,7 +720,18 @@ mod tests {
 
     /// Whether the Hamiltonian of (35) has an eigenvalue on the imaginary axis, which happens exactly for
     /// ρ < γ* (A Hurwitz): an independent check of γ*.
-    fn hamiltonian_has_imaginary_eigenvalue(a: &DMatrix<f64>, b: &DVector<f64>, q: &DMatrix<f64>, rho: f64) -> bool {
+    /// A case whose independent check did not converge is rejected (drawn again), not failed.
+    fn converged<T>(value: Option<T>) -> core::result::Result<T, TestCaseError> {
+        value.ok_or_else(|| TestCaseError::reject("the Schur iteration did not converge"))
+    }
+
+    /// `None` as [`eigenvalues`].
+    fn hamiltonian_has_imaginary_eigenvalue(
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        q: &DMatrix<f64>,
+        rho: f64,
+    ) -> Option<bool> {
         let p = a.nrows();
         let mut h = DMatrix::zeros(2 * p, 2 * p);
         h.view_mut((0, 0), (p, p)).copy_from(a);
@@ -723,7 +739,7 @@ mod tests {
         h.view_mut((p, 0), (p, p)).copy_from(&(-q));
         h.view_mut((p, p), (p, p)).copy_from(&(-a.transpose()));
         let scale = h.norm();
-        h.complex_eigenvalues().iter().any(|l| l.re.abs() < 1e-7 * scale)
+        Some(eigenvalues(&h)?.iter().any(|l| l.re.abs() < 1e-7 * scale))
     }
 
     /// A Hurwitz polynomial of order 1-4 from random roots `−σ` or `−σ ± jω`, as its coefficients α_1, …, α_p,
@@ -782,8 +798,8 @@ mod tests {
             let limit = gamma_star(&a, &b, &q).expect("Hurwitz by construction");
             let brute = brute_force_gamma_star(&alpha, &q, 5_000);
             prop_assert!(limit >= brute * (1.0 - 1e-9), "γ* {limit} below the sweep's {brute}");
-            prop_assert!(!hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 1.001));
-            prop_assert!(hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 0.999));
+            prop_assert!(!converged(hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 1.001))?);
+            prop_assert!(converged(hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 0.999))?);
 
             let solution = solve(&a, &b, &q, limit * factor).expect("feasible");
             prop_assert!(solution.residual < 1e-9, "residual {}", solution.residual);
@@ -791,7 +807,7 @@ mod tests {
             prop_assert!(direct < 1e-9);
             prop_assert!(Cholesky::new(solution.p.clone()).is_some());
             let stable = closed_loop(&a, &b, &solution.p, (limit * factor).powi(-2));
-            prop_assert!(spectral_abscissa(&stable) < 0.0);
+            prop_assert!(converged(spectral_abscissa(&stable))? < 0.0);
         }
 
         #[test]
@@ -817,7 +833,7 @@ mod tests {
             let difference = (single.p.map(f64::from) - &reference.p).norm() / reference.p.norm();
             prop_assert!(difference < 1e-2, "relative difference {difference}");
             let stable = closed_loop(&a32, &b32, &single.p, rho.powi(-2)).map(f64::from);
-            prop_assert!(spectral_abscissa(&stable) < 0.0);
+            prop_assert!(converged(spectral_abscissa(&stable))? < 0.0);
         }
 
         #[test]
@@ -830,18 +846,18 @@ mod tests {
             factor in 1.05f64..5.0,
         ) {
             let m = DMatrix::from_fn(p, p, |i, j| entries[i * 4 + j]);
-            let a = &m - DMatrix::identity(p, p) * (spectral_abscissa(&m) + margin);
+            let a = &m - DMatrix::identity(p, p) * (converged(spectral_abscissa(&m))? + margin);
             let b = DVector::from_fn(p, |i, _| input[i]);
             prop_assume!(b.norm() > 0.1);
             let q = spd(p, &weights);
             let limit = gamma_star(&a, &b, &q).expect("Hurwitz by construction");
-            prop_assert!(!hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 1.001));
-            prop_assert!(hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 0.999));
+            prop_assert!(!converged(hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 1.001))?);
+            prop_assert!(converged(hamiltonian_has_imaginary_eigenvalue(&a, &b, &q, limit * 0.999))?);
             let solution = solve(&a, &b, &q, limit * factor).expect("feasible");
             prop_assert!(solution.residual < 1e-9, "residual {}", solution.residual);
             prop_assert!(Cholesky::new(solution.p.clone()).is_some());
             let stable = closed_loop(&a, &b, &solution.p, (limit * factor).powi(-2));
-            prop_assert!(spectral_abscissa(&stable) < 0.0);
+            prop_assert!(converged(spectral_abscissa(&stable))? < 0.0);
         }
     }
 }
