@@ -224,9 +224,10 @@ fn solve<T: Real>(a: &DMatrix<T>, y: &DVector<T>, fit: Fit<T>) -> Result<DVector
     match fit {
         Fit::MinimumNorm { tolerance } => {
             // Bounded: nalgebra's `svd` iterates until it converges, which a pathological matrix may never do.
+            // Its tolerance, 5 ε, keeps every fit that converges bit for bit.
             let svd = a
                 .clone()
-                .try_svd(true, true, T::default_epsilon(), SVD_ITERATIONS)
+                .try_svd(true, true, T::default_epsilon() * T::lit(5.0), SVD_ITERATIONS)
                 .ok_or(Error::NoConvergence("least-squares SVD"))?;
             let cutoff = tolerance * svd.singular_values.max();
             svd.solve(y, cutoff)
