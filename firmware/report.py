@@ -205,7 +205,11 @@ def drift(recorded, measured, path=""):
         return [line for key in keys for line in drift(recorded.get(key), measured.get(key), f"{path}.{key}")]
     if isinstance(recorded, list) and isinstance(measured, list) and len(recorded) == len(measured):
         return [line for i, (r, m) in enumerate(zip(recorded, measured)) for line in drift(r, m, f"{path}[{i}]")]
-    if path.rsplit(".", 1)[-1].startswith("instructions") and isinstance(recorded, int) and isinstance(measured, int):
+    key = path.rsplit(".", 1)[-1]
+    if key == "longest_step":
+        # Which step is the longest may change between steps whose counts lie within the resolution.
+        return []
+    if key.startswith("instructions") and isinstance(recorded, int) and isinstance(measured, int):
         return [] if abs(recorded - measured) <= RESOLUTION else [f"{path}: recorded {recorded}, measured {measured}"]
     return [] if recorded == measured else [f"{path}: recorded {recorded}, measured {measured}"]
 

@@ -53,3 +53,7 @@ def test_instruction_counts_may_move_by_their_resolution_and_nothing_else() -> N
     measured = copy.deepcopy(RECORDED)
     measured["boards"]["mps2-an386"]["flash"] += 1
     assert len(report.drift(RECORDED, measured)) == 1
+    # Which step is the longest is recorded, not checked: near-equal steps trade places within the resolution.
+    measured = copy.deepcopy(RECORDED)
+    measured["boards"]["mps2-an386"]["pendulum"]["longest_step"] += 1
+    assert report.drift(RECORDED, measured) == []
