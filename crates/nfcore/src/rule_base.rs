@@ -264,11 +264,14 @@ where
             let lanes = self.lanes.as_ref()?;
             let s = lanes
                 .inputs
-                .map(|input| state.get(input).copied().unwrap_or_else(T::zero));
-            Some(match &lanes.labels {
-                LaneLabels::Exponential(labels) => label_degrees(labels, &s.map(|s| s.to_f64())).map(T::lit),
-                LaneLabels::Lr(labels) => lr_degrees(labels, &s.map(|s| s.to_f64())).map(T::lit),
-            })
+                .map(|input| state.get(input).copied().unwrap_or_else(T::zero).to_f64());
+            Some(
+                match &lanes.labels {
+                    LaneLabels::Exponential(labels) => label_degrees(labels, &s),
+                    LaneLabels::Lr(labels) => lr_degrees(labels, &s),
+                }
+                .map(T::lit),
+            )
         }
         #[cfg(not(feature = "std"))]
         {
@@ -388,37 +391,29 @@ impl Lanes {
     /// [`LANES`] labels, all exponential or all LR of TYPE III with `b = 2`; `None` otherwise. Unused lanes repeat
     /// the first label (an argument in the exponential's fast range when its is).
     fn new<T: Real>(inputs: &[usize], labels: &[&[Membership<T>]]) -> Option<Self> {
-        use core::any::TypeId;
-        let all = || {
-            inputs
-                .iter()
-                .zip(labels)
-                .flat_map(|(&input, set)| set.iter().map(move |label| (input, label)))
-        };
-        let count = all().count();
-        if count == 0 || count > LANES {
+        if core::any::TypeId::of::<T>() != core::any::TypeId::of::<f64>() {
             return None;
         }
-        let lane = |j: usize| all().nth(if j < count { j } else { 0 });
-        let mut lane_inputs = [0; LANES];
-        for (j, input) in lane_inputs.iter_mut().enumerate() {
-            *input = lane(j)?.0;
+        let mut all = inputs
+            .iter()
+            .zip(labels)
+            .flat_map(|(&input, set)| set.iter().map(move |label| (input, label)));
+        let mut slots = [all.next()?; LANES];
+        for (count, label) in all.enumerate() {
+            *slots.get_mut(count + 1)? = label;
         }
         let lr = |label: &Membership<T>| match label {
             Membership::Lr(set) => matches!(set.shape(), Shape::TypeIII { b } if b == T::lit(2.0)).then_some(*set),
             _ => None,
         };
-        if TypeId::of::<T>() != TypeId::of::<f64>() {
-            return None;
-        }
-        let labels = if all().all(|(_, label)| lr(label).is_some()) {
+        let labels = if slots.iter().all(|&(_, label)| lr(label).is_some()) {
             let mut lanes = LrLanes {
                 centre: [0.0; LANES],
                 left: [1.0; LANES],
                 right: [1.0; LANES],
             };
-            for j in 0..LANES {
-                let set = lr(lane(j)?.1)?;
+            for (j, &(_, label)) in slots.iter().enumerate() {
+                let set = lr(label)?;
                 lanes.centre[j] = set.centre().to_f64();
                 lanes.left[j] = set.left().to_f64();
                 lanes.right[j] = set.right().to_f64();
@@ -431,8 +426,8 @@ impl Lanes {
                 slope: [0.0; LANES],
                 gaussian: [false; LANES],
             };
-            for j in 0..LANES {
-                let (centre, divisor, slope, gaussian) = match *lane(j)?.1 {
+            for (j, &(_, label)) in slots.iter().enumerate() {
+                let (centre, divisor, slope, gaussian) = match *label {
                     Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
                     Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
                     Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
@@ -446,7 +441,7 @@ impl Lanes {
             LaneLabels::Exponential(lanes)
         };
         Some(Self {
-            inputs: lane_inputs,
+            inputs: slots.map(|(input, _)| input),
             labels,
         })
     }
