@@ -214,20 +214,29 @@ impl<T: Real> Shape<T> {
     #[inline]
     pub(crate) fn spread_regressors(&self, levels: &[T], out: &mut [T]) {
         match *self {
-            Shape::TypeIII { b } if b == T::lit(2.0) => {
-                for (out, &level) in out.iter_mut().zip(levels) {
-                    // The scalar form's clamp to [0, 1] and its A = 0 case fold into the root of A (1 − A) or 0:
-                    // for A ≤ 0 and A ≥ 1 (±∞ included) A (1 − A) ≤ 0 and the regressor is 0 either way, at A = 0
-                    // the root is 0, and NaN stays NaN. The same value as the scalar form for every level.
-                    *out = regressor_sqrt(level * (T::one() - level));
-                }
-            }
+            Shape::TypeIII { b } if b == T::lit(2.0) => type_iii_b2_regressors(levels, out),
             _ => {
                 for (out, &level) in out.iter_mut().zip(levels) {
                     *out = self.spread_regressor(level);
                 }
             }
         }
+    }
+}
+
+/// The spread regressors of TYPE III, b = 2, as one loop of square roots without branches; with `std` compiled
+/// for the CPU found at run time (square roots are correctly rounded on every path, so the bits are the same).
+#[cfg_attr(
+    feature = "std",
+    multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
+)]
+#[cfg_attr(not(feature = "std"), inline(always))]
+fn type_iii_b2_regressors<T: Real>(levels: &[T], out: &mut [T]) {
+    for (out, &level) in out.iter_mut().zip(levels) {
+        // The scalar form's clamp to [0, 1] and its A = 0 case fold into the root of A (1 − A) or 0: for A ≤ 0
+        // and A ≥ 1 (±∞ included) A (1 − A) ≤ 0 and the regressor is 0 either way, at A = 0 the root is 0, and
+        // NaN stays NaN. The same value as the scalar form for every level.
+        *out = regressor_sqrt(level * (T::one() - level));
     }
 }
 
