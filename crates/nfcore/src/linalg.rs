@@ -145,8 +145,9 @@ fn small_dot<T: Real>(size: usize, x: &[T], y: &[T]) -> T {
     }
 }
 
-/// The length from which [`dots`] dispatches at run time.
-const WIDE: usize = 64;
+/// The length from which [`dots`] dispatches at run time: from two 8-blocks, where the wider vectors save more
+/// than the call costs (the pendulum's 25 rules included).
+const WIDE: usize = 16;
 
 /// [`running_sums`], compiled for the CPU found at run time. Returning the running sums, rather than combining
 /// them here, keeps the loop in full-width vector registers: combined in the same function, the combination's
