@@ -418,6 +418,40 @@ where
             }
             return Ok(self.missing_step(hold));
         }
+        let Outcome {
+            in_deadzone,
+            adapted,
+            projected,
+            supervisor,
+            lyapunov,
+            saturated,
+        } = measured_step(self, x, reference, dt, options)?;
+        Ok(StepReport {
+            u: &self.u,
+            sigma: &self.sigma,
+            in_deadzone,
+            adapted,
+            projected,
+            supervisor,
+            lyapunov,
+            saturated,
+            measured: true,
+            error: &self.error,
+            f_hat: &self.f_hat,
+            g_hat: &self.g_supervised,
+            r: &self.r,
+        })
+    }
+
+    /// The body of [`Self::step_with`] for a measured state, from the checks of its inputs to the counters.
+    #[inline(always)]
+    fn measured_step_inline(
+        &mut self,
+        x: &OMatrix<T, P, N>,
+        reference: &Reference<T, P, N>,
+        dt: T,
+        options: &StepOptions<'_, T, N>,
+    ) -> Result<Outcome<T>> {
         self.check_inputs(x, reference)?;
         positive("dt", dt)?;
         let supervisor = self.control_law(x, reference, true)?;
@@ -501,20 +535,13 @@ where
             .saturating_add(u64::from(supervisor.intervened()));
         c.projections = c.projections.saturating_add(projected as u64);
         c.saturated = c.saturated.saturating_add(u64::from(saturated > 0));
-        Ok(StepReport {
-            u: &self.u,
-            sigma: &self.sigma,
+        Ok(Outcome {
             in_deadzone,
             adapted,
             projected,
             supervisor,
             lyapunov,
             saturated,
-            measured: true,
-            error: &self.error,
-            f_hat: &self.f_hat,
-            g_hat: &self.g_supervised,
-            r: &self.r,
         })
     }
 
@@ -552,10 +579,17 @@ where
     /// # Errors
     /// As [`Self::step`]; on error nothing a caller can read changes.
     pub fn evaluate(&mut self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<&OVector<T, N>> {
+        evaluated(self, x, reference)?;
+        Ok(&self.u)
+    }
+
+    /// The body of [`Self::evaluate`].
+    #[inline(always)]
+    fn evaluate_inline(&mut self, x: &OMatrix<T, P, N>, reference: &Reference<T, P, N>) -> Result<()> {
         self.check_inputs(x, reference)?;
         self.control_law(x, reference, true)?;
         self.commit();
-        Ok(&self.u)
+        Ok(())
     }
 
     /// Makes the working firing strengths and control the last step's.
@@ -598,6 +632,7 @@ where
     ///
     /// # Errors
     /// [`Error::Overflow`] naming e, r, f̂, Ĝ or u when a finite input overflows; [`Error::Singular`].
+    #[cfg_attr(feature = "std", inline(always))] // Into the dispatched step (see `measured_step`).
     fn control_law(
         &mut self,
         x: &OMatrix<T, P, N>,
@@ -800,6 +835,61 @@ where
             g_hat_entry::<T, M>(omega, a, i == j)
         })
     }
+}
+
+/// What a measured step found, for its [`StepReport`].
+struct Outcome<T> {
+    in_deadzone: bool,
+    adapted: bool,
+    projected: usize,
+    supervisor: Intervention<T>,
+    lyapunov: T,
+    saturated: usize,
+}
+
+/// [`Controller::step_with`] for a measured state: the whole step in one function, so that with `std` it is
+/// compiled also for AVX2 and the copy for the CPU found at run time is chosen once per step, rather than in each
+/// of its small loops (its kernels keep their own dispatch). The same operations in the same order: the same bits.
+/// Not for FMA: its copy of the robot's step was slower.
+#[cfg_attr(feature = "std", multiversion::multiversion(targets("x86_64+avx2")))]
+#[cfg_attr(not(feature = "std"), inline(always))]
+fn measured_step<T, N, P, K, L, M>(
+    controller: &mut Controller<T, N, P, K, L, M>,
+    x: &OMatrix<T, P, N>,
+    reference: &Reference<T, P, N>,
+    dt: T,
+    options: &StepOptions<'_, T, N>,
+) -> Result<Outcome<T>>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    controller.measured_step_inline(x, reference, dt, options)
+}
+
+/// [`Controller::evaluate`], dispatched as [`measured_step`].
+#[cfg_attr(feature = "std", multiversion::multiversion(targets("x86_64+avx2")))]
+#[cfg_attr(not(feature = "std"), inline(always))]
+fn evaluated<T, N, P, K, L, M>(
+    controller: &mut Controller<T, N, P, K, L, M>,
+    x: &OMatrix<T, P, N>,
+    reference: &Reference<T, P, N>,
+) -> Result<()>
+where
+    T: Real,
+    N: DimMul<N>,
+    P: Dim,
+    K: Dim,
+    L: Dim,
+    M: Dim,
+    DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
+{
+    controller.evaluate_inline(x, reference)
 }
 
 /// `P_i e_i` into `pe` (`P_i` column-major, `p × p`, `e` and `pe` `p` long), column by column in the order of

@@ -215,6 +215,7 @@ fn running_sums<T: Real, const G: usize>(xs: [&[[T; 8]]; G], ys: &[[T; 8]]) -> [
 /// Solves `a x = rhs` in place by Gaussian elimination with partial pivoting: `rhs` becomes `x`, `a` is destroyed.
 ///
 /// Returns `false` if a pivot is zero or not finite (singular `a`), leaving `rhs` partly reduced.
+#[cfg_attr(feature = "std", inline(always))] // Into the dispatched step (see `controller::measured_step`).
 pub(crate) fn solve_in_place<T: Real, N: Dim>(a: &mut OMatrix<T, N, N>, rhs: &mut OVector<T, N>) -> bool
 where
     DefaultAllocator: Allocator<N, N> + Allocator<N>,

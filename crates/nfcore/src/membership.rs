@@ -211,7 +211,8 @@ impl<T: Real> Shape<T> {
 
     /// [`Self::spread_regressor`] of every level into `out`, with the shape's case chosen once, so that the
     /// paper's TYPE III, b = 2 runs as one loop of square roots without branches.
-    #[inline]
+    #[cfg_attr(feature = "std", inline(always))] // Into the dispatched step (see `controller::measured_step`).
+    #[cfg_attr(not(feature = "std"), inline)]
     pub(crate) fn spread_regressors(&self, levels: &[T], out: &mut [T]) {
         match *self {
             Shape::TypeIII { b } if b == T::lit(2.0) => type_iii_b2_regressors(levels, out),

@@ -213,7 +213,8 @@ where
     ///
     /// After input `k`, the first `Π_{i≤k} L_i` entries hold the partial products; label `l > 0` of input `k`
     /// writes block `l` from block 0, then block 0 is scaled by label 0, so block 0 is read before it changes.
-    #[inline]
+    #[cfg_attr(feature = "std", inline(always))] // Into the dispatched step (see `controller::measured_step`).
+    #[cfg_attr(not(feature = "std"), inline)]
     pub(crate) fn tensor_product(&self, state: &[T], strengths: &mut [T]) {
         let Some(first) = strengths.first_mut() else {
             return;

@@ -83,6 +83,7 @@ impl<T: Real> Supervisor<T> {
     }
 
     /// Replaces `g` (the estimate Ĝ) by the supervised matrix, using `scratch` and `vectors` as workspace.
+    #[cfg_attr(feature = "std", inline(always))] // Into the dispatched step (see `controller::measured_step`).
     pub fn supervise<N: Dim>(
         &self,
         g: &mut OMatrix<T, N, N>,
