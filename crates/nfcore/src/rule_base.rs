@@ -263,9 +263,17 @@ where
         #[cfg(feature = "std")]
         {
             let lanes = self.lanes.as_ref()?;
-            let s = lanes
-                .inputs
-                .map(|input| state.get(input).copied().unwrap_or_else(T::zero).to_f64());
+            // Each input's value into its labels' lanes, which follow one another: every lane from the input's
+            // first on, by selects over all lanes (which vectorise), the later inputs over the earlier ones.
+            let mut s = [0.0; LANES];
+            let mut first = 0;
+            for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
+                let value = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
+                for (k, lane) in s.iter_mut().enumerate() {
+                    *lane = if k >= first { value } else { *lane };
+                }
+                first += count;
+            }
             Some(
                 match &lanes.labels {
                     LaneLabels::Exponential(labels) => label_degrees(labels, &s),
@@ -367,12 +375,10 @@ fn input_product_dispatched<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) 
 }
 
 /// The constants of a rule base's labels lane by lane, for [`GridRuleBase::degrees`]: built once with the rule
-/// base, so that a step only writes each lane's input value.
+/// base, so that a step only writes each lane's input value (the labels' order: input by input).
 #[cfg(feature = "std")]
 #[derive(Clone, Debug, PartialEq)]
 struct Lanes {
-    /// The state index that each lane's label reads.
-    inputs: [usize; LANES],
     labels: LaneLabels,
 }
 
@@ -441,10 +447,7 @@ impl Lanes {
             }
             LaneLabels::Exponential(lanes)
         };
-        Some(Self {
-            inputs: slots.map(|(input, _)| input),
-            labels,
-        })
+        Some(Self { labels })
     }
 }
 
