@@ -718,14 +718,13 @@ mod tests {
         assert!(fixed.residual < 1e-9);
     }
 
-    /// Whether the Hamiltonian of (35) has an eigenvalue on the imaginary axis, which happens exactly for
-    /// ρ < γ* (A Hurwitz): an independent check of γ*.
     /// A case whose independent check did not converge is rejected (drawn again), not failed.
     fn converged<T>(value: Option<T>) -> core::result::Result<T, TestCaseError> {
         value.ok_or_else(|| TestCaseError::reject("the Schur iteration did not converge"))
     }
 
-    /// `None` as [`eigenvalues`].
+    /// Whether the Hamiltonian of (35) has an eigenvalue on the imaginary axis, which happens exactly for
+    /// ρ < γ* (A Hurwitz): an independent check of γ*. `None` as [`eigenvalues`].
     fn hamiltonian_has_imaginary_eigenvalue(
         a: &DMatrix<f64>,
         b: &DVector<f64>,

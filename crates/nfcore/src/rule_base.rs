@@ -118,7 +118,7 @@ where
             labels: OVector::from_iterator_generic(l, U1, labels.iter().flat_map(|set| set.iter().copied())),
             rules: m,
             #[cfg(feature = "std")]
-            lanes: Lanes::new(inputs, labels),
+            lanes: Lanes::new(labels),
         })
     }
 
@@ -275,9 +275,9 @@ where
                 first += count;
             }
             Some(
-                match &lanes.labels {
-                    LaneLabels::Exponential(labels) => label_degrees(labels, &s),
-                    LaneLabels::Lr(labels) => lr_degrees(labels, &s),
+                match lanes {
+                    Lanes::Exponential(labels) => label_degrees(labels, &s),
+                    Lanes::Lr(labels) => lr_degrees(labels, &s),
                 }
                 .map(T::lit),
             )
@@ -375,17 +375,11 @@ fn input_product_dispatched<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) 
 }
 
 /// The constants of a rule base's labels lane by lane, for [`GridRuleBase::degrees`]: built once with the rule
-/// base, so that a step only writes each lane's input value (the labels' order: input by input).
+/// base, so that a step only writes each lane's input value (the labels' order: input by input). The labels' kind
+/// decides how the lanes are evaluated.
 #[cfg(feature = "std")]
 #[derive(Clone, Debug, PartialEq)]
-struct Lanes {
-    labels: LaneLabels,
-}
-
-/// The labels' kind, which decides how the lanes are evaluated.
-#[cfg(feature = "std")]
-#[derive(Clone, Debug, PartialEq)]
-enum LaneLabels {
+enum Lanes {
     /// Exponential shapes (Gaussian, sigmoid) in `f64`: [`label_degrees`], whose exponentials are glibc's `exp`.
     Exponential(Labels),
     /// LR sets of TYPE III with `b = 2`, the paper's (23), in `f64`: [`lr_degrees`].
@@ -394,17 +388,14 @@ enum LaneLabels {
 
 #[cfg(feature = "std")]
 impl Lanes {
-    /// The lanes of the labels `labels[k]` of the inputs `inputs[k]`, when the scalar is `f64` and there are at most
-    /// [`LANES`] labels, all exponential or all LR of TYPE III with `b = 2`; `None` otherwise. Unused lanes repeat
-    /// the first label (an argument in the exponential's fast range when its is).
-    fn new<T: Real>(inputs: &[usize], labels: &[&[Membership<T>]]) -> Option<Self> {
+    /// The lanes of the labels of every input (`labels[k]` for input `k`), when the scalar is `f64` and there are
+    /// at most [`LANES`] labels, all exponential or all LR of TYPE III with `b = 2`; `None` otherwise. Unused lanes
+    /// repeat the first label (an argument in the exponential's fast range when its is).
+    fn new<T: Real>(labels: &[&[Membership<T>]]) -> Option<Self> {
         if core::any::TypeId::of::<T>() != core::any::TypeId::of::<f64>() {
             return None;
         }
-        let mut all = inputs
-            .iter()
-            .zip(labels)
-            .flat_map(|(&input, set)| set.iter().map(move |label| (input, label)));
+        let mut all = labels.iter().flat_map(|set| set.iter());
         let mut slots = [all.next()?; LANES];
         for (count, label) in all.enumerate() {
             *slots.get_mut(count + 1)? = label;
@@ -413,41 +404,41 @@ impl Lanes {
             Membership::Lr(set) => matches!(set.shape(), Shape::TypeIII { b } if b == T::lit(2.0)).then_some(*set),
             _ => None,
         };
-        let labels = if slots.iter().all(|&(_, label)| lr(label).is_some()) {
-            let mut lanes = LrLanes {
+        let lanes = if slots.iter().all(|&label| lr(label).is_some()) {
+            let mut constants = LrLanes {
                 centre: [0.0; LANES],
                 left: [1.0; LANES],
                 right: [1.0; LANES],
             };
-            for (j, &(_, label)) in slots.iter().enumerate() {
+            for (j, &label) in slots.iter().enumerate() {
                 let set = lr(label)?;
-                lanes.centre[j] = set.centre().to_f64();
-                lanes.left[j] = set.left().to_f64();
-                lanes.right[j] = set.right().to_f64();
+                constants.centre[j] = set.centre().to_f64();
+                constants.left[j] = set.left().to_f64();
+                constants.right[j] = set.right().to_f64();
             }
-            LaneLabels::Lr(lanes)
+            Self::Lr(constants)
         } else {
-            let mut lanes = Labels {
+            let mut constants = Labels {
                 centre: [0.0; LANES],
                 divisor: [1.0; LANES],
                 slope: [0.0; LANES],
                 gaussian: [false; LANES],
             };
-            for (j, &(_, label)) in slots.iter().enumerate() {
+            for (j, &label) in slots.iter().enumerate() {
                 let (centre, divisor, slope, gaussian) = match *label {
                     Membership::Gaussian { centre, width } => (centre, width, T::one(), true),
                     Membership::SigmoidFalling { centre, slope } => (centre, T::one(), slope, false),
                     Membership::SigmoidRising { centre, slope } => (centre, T::one(), -slope, false),
                     Membership::Lr(_) => return None,
                 };
-                lanes.centre[j] = centre.to_f64();
-                lanes.divisor[j] = divisor.to_f64();
-                lanes.slope[j] = slope.to_f64();
-                lanes.gaussian[j] = gaussian;
+                constants.centre[j] = centre.to_f64();
+                constants.divisor[j] = divisor.to_f64();
+                constants.slope[j] = slope.to_f64();
+                constants.gaussian[j] = gaussian;
             }
-            LaneLabels::Exponential(lanes)
+            Self::Exponential(constants)
         };
-        Some(Self { labels })
+        Some(lanes)
     }
 }
 
