@@ -14,6 +14,7 @@
 use nalgebra::{DefaultAllocator, Dim, DimMul, DimProd, OMatrix, OVector};
 
 use crate::adaptation::{self, Inside, Signals};
+use crate::aligned::Aligned;
 use crate::design::Design;
 use crate::dims::ControllerAllocator;
 use crate::error::{Error, Result, all_finite, finite, positive, same_size};
@@ -113,7 +114,7 @@ where
     DefaultAllocator: ControllerAllocator<N, P, K, L, M>,
 {
     design: Design<T, N, P, K, L, M>,
-    parameters: Parameters<T, N, M>,
+    parameters: Aligned<Parameters<T, N, M>>,
     /// A bound on each column of the parameters, for the once-per-column box test, updated with them.
     inside: Inside<T, N>,
     frozen: bool,
@@ -125,14 +126,14 @@ where
     // control, σ and V are copied from the working buffers.
     /// Layer 2: column i holds a_i (only column 0 when the rule base is shared); `strengths[live]` is the last
     /// step's, the other one the working buffer.
-    strengths: [OMatrix<T, M, N>; 2],
+    strengths: [Aligned<OMatrix<T, M, N>>; 2],
     live: bool,
     u: OVector<T, N>,
     sigma: OVector<T, N>,
     lyapunov: T,
     // Working buffers of one step.
     /// The spread regressors s_i, laid out like `strengths`.
-    spread_regressors: OMatrix<T, M, N>,
+    spread_regressors: Aligned<OMatrix<T, M, N>>,
     error: OMatrix<T, P, N>,
     /// `P_i e_i` of one subsystem.
     pe: OVector<T, P>,
@@ -188,18 +189,21 @@ where
         let mut controller = Self {
             // Both set once the parameters are written.
             inside: Inside::none(n),
-            parameters: Parameters::zeros(n, m),
+            parameters: Aligned(Parameters::zeros(n, m)),
             frozen: false,
             counters: Counters::default(),
             spreads_active: design.adapt_spreads,
-            strengths: [OMatrix::zeros_generic(m, n), OMatrix::zeros_generic(m, n)],
+            strengths: [
+                Aligned(OMatrix::zeros_generic(m, n)),
+                Aligned(OMatrix::zeros_generic(m, n)),
+            ],
             live: false,
             lyapunov: T::zero(),
             next_u: OVector::zeros_generic(n, nalgebra::U1),
             next_sigma: OVector::zeros_generic(n, nalgebra::U1),
             adapt_sigma: OVector::zeros_generic(n, nalgebra::U1),
             saturated: OVector::zeros_generic(n, nalgebra::U1),
-            spread_regressors: OMatrix::zeros_generic(m, n),
+            spread_regressors: Aligned(OMatrix::zeros_generic(m, n)),
             error: OMatrix::zeros_generic(p, n),
             pe: OVector::zeros_generic(p, nalgebra::U1),
             g_hat: OMatrix::zeros_generic(n, n),
@@ -242,7 +246,7 @@ where
         check_parameters(&self.design, &parameters)?;
         self.spreads_active = spreads_active(self.design.adapt_spreads, parameters.theta_a.iter());
         self.inside = Inside::of(&parameters);
-        self.parameters = parameters;
+        *self.parameters = parameters;
         Ok(())
     }
 

@@ -203,6 +203,7 @@
 extern crate alloc;
 
 pub mod adaptation;
+mod aligned;
 pub mod builder;
 pub mod controller;
 pub mod defaults;
