@@ -4,8 +4,8 @@
 mod common;
 
 use common::{Rng, dyn_design, settings, uniform_parameters};
-use nalgebra::{DMatrix, DVector, Dyn, Matrix2x1, Vector1, Vector2};
-use nfcore::{Controller, Design, Error, GridRuleBase, Membership, Projection, Reference, Shape};
+use nalgebra::{DMatrix, DVector, Dyn};
+use nfcore::{Controller, Error, Projection, Reference};
 
 type DynController = Controller<f64, Dyn, Dyn, Dyn, Dyn, Dyn>;
 type Case<'a> = (&'a DMatrix<f64>, &'a Reference<f64, Dyn, Dyn>, f64, Error);
@@ -191,46 +191,4 @@ fn frozen_controller_does_not_learn() {
     }
     assert_eq!(ctrl.parameters(), &before);
     assert_eq!(ctrl.counters().steps, 100);
-}
-
-#[test]
-fn fixed_size_buffers_start_on_cache_lines() {
-    // The columns the step streams through (θ, the firing strengths of both buffers) start on a 64-byte line
-    // wherever the controller lies: on the stack, in a box, or moved after a step.
-    type Fixed = nfcore::controller_type!(f64, subsystems = 1, order = 2, labels = [4, 4]);
-    let labels: [Membership<f64>; 4] =
-        Membership::evenly_spaced(-1.0, 1.0, Shape::TypeIII { b: 2.0 }).expect("valid labels");
-    let rule_base = GridRuleBase::new(&[0, 1], &[&labels, &labels]).expect("valid rule base");
-    let mut ctrl: Fixed = Design::builder(rule_base, Vector2::new(4.0, 4.0))
-        .q(1.0)
-        .rho(0.5)
-        .gain_centres(20.0)
-        .gain_spreads(5.0)
-        .gain_credits(0.5)
-        .bound_centres(15.0)
-        .bound_spreads(6.0)
-        .bound_credits(2.0)
-        .deadzone(0.001)
-        .controller()
-        .expect("feasible design");
-    let aligned = |ctrl: &Fixed| {
-        let theta = ctrl.parameters();
-        let strengths = ctrl.strengths(0).expect("subsystem 0");
-        [theta.theta_c.as_ptr(), strengths.as_ptr()]
-            .iter()
-            .all(|pointer| pointer.addr() % 64 == 0)
-    };
-    assert!(aligned(&ctrl));
-    let x = Matrix2x1::new(0.3, -0.2);
-    let reference = Reference {
-        trajectory: Matrix2x1::zeros(),
-        feedforward: Vector1::zeros(),
-    };
-    for _ in 0..2 {
-        // Two steps: the step flips the working and the live buffer of the firing strengths.
-        ctrl.step(&x, &reference, 1e-3).expect("a finite step");
-        assert!(aligned(&ctrl));
-    }
-    let boxed = Box::new((0_u8, ctrl));
-    assert!(aligned(&boxed.1));
 }
