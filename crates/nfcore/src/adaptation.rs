@@ -532,6 +532,7 @@ where
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
+#[cfg_attr(feature = "std", inline(always))] // The dispatcher, into the step's copy (see `controller::measured_step`).
 pub(crate) fn update<T, N, P, K, L, M>(
     design: &Design<T, N, P, K, L, M>,
     theta: &mut Parameters<T, N, M>,

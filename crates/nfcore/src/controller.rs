@@ -853,8 +853,9 @@ struct Outcome<T> {
 
 /// [`Controller::step_with`] for a measured state: the whole step in one function, so that with `std` it is
 /// compiled also for AVX2 and the copy for the CPU found at run time is chosen once per step, rather than in each
-/// of its small loops (its kernels keep their own dispatch). The same operations in the same order: the same bits.
-/// Not for FMA: its copy of the robot's step was slower.
+/// of its small loops. Its kernels keep their own dispatch (FMA, AVX-512), each dispatcher inlined here: a feature
+/// test and a direct call of the kernel's copy. The same operations in the same order: the same bits. Not for FMA:
+/// its copy of the robot's step was slower.
 #[cfg_attr(feature = "std", multiversion::multiversion(targets("x86_64+avx2")))]
 #[cfg_attr(not(feature = "std"), inline(always))]
 fn measured_step<T, N, P, K, L, M>(

@@ -178,6 +178,7 @@ pub(crate) struct Labels {
 /// value), lane by lane, with the exponentials together (see the module's comment). All lanes in one call, so that
 /// their dependency chains (two divisions and the exponential's ten operations) overlap.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))]
+#[inline(always)] // The dispatcher, into the step's copy (see `controller::measured_step`).
 pub(crate) fn label_degrees(labels: &Labels, s: &[f64; LANES]) -> [f64; LANES] {
     // Both forms in every lane and a select of the bits: branches per lane (to skip the division) would keep
     // the lanes out of vector registers.

@@ -156,6 +156,7 @@ const WIDE: usize = 16;
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
+#[cfg_attr(feature = "std", inline(always))] // The dispatcher, into the step's copy (see `controller::measured_step`).
 fn running_sums_dispatched<T: Real, const G: usize>(xs: [&[[T; 8]]; G], ys: &[[T; 8]]) -> [[T; 8]; G] {
     running_sums::<T, G>(xs, ys)
 }

@@ -231,7 +231,7 @@ impl<T: Real> Shape<T> {
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
-#[cfg_attr(not(feature = "std"), inline(always))]
+#[inline(always)] // The dispatcher, into the step's copy (see `controller::measured_step`).
 fn type_iii_b2_regressors<T: Real>(levels: &[T], out: &mut [T]) {
     for (out, &level) in out.iter_mut().zip(levels) {
         // The scalar form's clamp to [0, 1] and its A = 0 case fold into the root of A (1 − A) or 0: for A ≤ 0
@@ -436,6 +436,7 @@ pub(crate) struct LrLanes {
 /// load from a selected address, lane by lane). NaN stays NaN, ±∞ give 0.
 #[cfg(feature = "std")]
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))]
+#[inline(always)] // The dispatcher, into the step's copy (see `controller::measured_step`).
 pub(crate) fn lr_degrees(labels: &LrLanes, s: &[f64; LANES]) -> [f64; LANES] {
     let mut values = [0.0; LANES];
     for (k, value) in values.iter_mut().enumerate() {

@@ -370,6 +370,7 @@ fn input_product_inline<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
+#[cfg_attr(feature = "std", inline(always))] // The dispatcher, into the step's copy (see `controller::measured_step`).
 fn input_product_dispatched<T: Real>(grid: &mut [T], len: usize, degrees: &[T]) {
     input_product_inline(grid, len, degrees);
 }
@@ -487,6 +488,7 @@ fn scale_in_place_inline<T: Real>(values: &mut [T], degree: T) {
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
+#[cfg_attr(feature = "std", inline(always))] // The dispatcher, into the step's copy (see `controller::measured_step`).
 fn scale_dispatched<T: Real>(out: &mut [T], partial: &[T], degree: T) {
     scale_inline(out, partial, degree);
 }
@@ -496,6 +498,7 @@ fn scale_dispatched<T: Real>(out: &mut [T], partial: &[T], degree: T) {
     feature = "std",
     multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))
 )]
+#[cfg_attr(feature = "std", inline(always))] // The dispatcher, into the step's copy (see `controller::measured_step`).
 fn scale_in_place_dispatched<T: Real>(values: &mut [T], degree: T) {
     scale_in_place_inline(values, degree);
 }
