@@ -352,12 +352,13 @@ impl<T: Real> LrSet<T> {
     /// A set with centre `centre`, spreads `left` (a_L) and `right` (a_R) and the shape `shape`.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for a non-finite centre, [`Error::NonPositive`] for a spread `≤ 0`, and the errors of
-    /// [`Shape::validate`].
+    /// [`Error::NonFinite`] for a non-finite centre, [`Error::NonPositive`] for a spread `≤ 0`,
+    /// [`Error::OutOfRange`] for a spread whose square is not a normal number of `T` (see [`Self::degree`]), and
+    /// the errors of [`Shape::validate`].
     pub fn new(centre: T, left: T, right: T, shape: Shape<T>) -> Result<Self> {
         finite("centre", centre)?;
-        positive("left spread a_L", left)?;
-        positive("right spread a_R", right)?;
+        spread("left spread a_L", left)?;
+        spread("right spread a_R", right)?;
         shape.validate()?;
         Ok(Self {
             centre,
@@ -398,42 +399,62 @@ impl<T: Real> LrSet<T> {
     /// The degree of membership of `s`, (12).
     #[inline(always)]
     pub fn degree(&self, s: T) -> T {
-        // One division: the side's distance and spread chosen first.
+        // The side's distance and spread chosen first.
         let (distance, spread) = if s <= self.centre {
             (self.centre - s, self.left)
         } else {
             (s - self.centre, self.right)
         };
-        let x = distance / spread;
         match self.shape {
-            // The paper's labels (23) without the general shape's dispatch: the value of `eval`, whose |x|² is
-            // x² exactly (and NaN stays NaN).
-            Shape::TypeIII { b } if b == T::lit(2.0) => type_iii_b2(x),
-            shape => shape.eval(x),
+            // The paper's labels (23) without the general shape's dispatch, in one division.
+            Shape::TypeIII { b } if b == T::lit(2.0) => type_iii_b2(distance, spread * spread),
+            shape => shape.eval(distance / spread),
         }
     }
 }
 
-/// TYPE III with `b = 2` of (14), the paper's labels (23): `1/(1 + x²)`, the value of [`Shape::eval`] (whose `|x|²`
-/// is `x²` exactly, and NaN stays NaN).
-#[inline(always)]
-fn type_iii_b2<T: Real>(x: T) -> T {
-    T::one() / (T::one() + x * x)
+/// A spread of an LR set: positive and in `[4/√MAX, ε √MAX]` of `T` (f64: 3.0e-154 to 3.0e138, f32: 2.2e-19 to
+/// 2.2e12), where [`type_iii_b2`]'s square of it is a normal number and `a² + d²` overflows only where the degree
+/// is below ε².
+fn spread<T: Real>(name: &'static str, value: T) -> Result<T> {
+    positive(name, value)?;
+    let root = T::max_value().unwrap_or_else(T::one).sqrt();
+    let (min, max) = (T::lit(4.0) / root, T::default_epsilon() * root);
+    if value >= min && value <= max {
+        Ok(value)
+    } else {
+        Err(Error::OutOfRange {
+            name,
+            value: value.to_f64(),
+            min: min.to_f64(),
+            max: max.to_f64(),
+        })
+    }
 }
 
-/// Up to [`LANES`] LR labels of TYPE III with `b = 2` (23) in `f64`, lane by lane: centre, left and right spreads.
+/// TYPE III with `b = 2` of (14), the paper's labels (23), at the distance `d` from the centre of a side of
+/// squared spread `a2`: `1/(1 + (d/a)²)` as `a² / (a² + d²)`, one division where the quotient form takes two in a
+/// row (within a few units in the last place of it). `a²` is normal (see [`LrSet::new`]); `d²` may overflow to
+/// `+∞` (the degree is 0) and NaN stays NaN.
+#[inline(always)]
+fn type_iii_b2<T: Real>(d: T, a2: T) -> T {
+    a2 / (a2 + d * d)
+}
+
+/// Up to [`LANES`] LR labels of TYPE III with `b = 2` (23) in `f64`, lane by lane: centre and the squares of the
+/// left and right spreads.
 #[cfg(feature = "std")]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct LrLanes {
     pub(crate) centre: [f64; LANES],
-    pub(crate) left: [f64; LANES],
-    pub(crate) right: [f64; LANES],
+    pub(crate) left2: [f64; LANES],
+    pub(crate) right2: [f64; LANES],
 }
 
 /// The degrees (12) of `labels` at their inputs' values `s`, the bits of [`LrSet::degree`] for each, without its
-/// branches so that the lanes share vector registers: the side's distance is `|s − c|` (the rounded `c − s` and
-/// `s − c` differ only in sign), its spread chosen by `s ≤ c` in the bits (a select of two loads would become a
-/// load from a selected address, lane by lane). NaN stays NaN, ±∞ give 0.
+/// branches so that the lanes share vector registers: the side's distance is `s − c` (the rounded `c − s` and
+/// `s − c` differ only in sign, and it is squared), its squared spread chosen by `s ≤ c` in the bits (a select of
+/// two loads would become a load from a selected address, lane by lane). NaN stays NaN, ±∞ give 0.
 #[cfg(feature = "std")]
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx512f+avx512vl"))]
 #[inline(always)] // The dispatcher, into the step's copy (see `controller::measured_step`).
@@ -441,8 +462,8 @@ pub(crate) fn lr_degrees(labels: &LrLanes, s: &[f64; LANES]) -> [f64; LANES] {
     let mut values = [0.0; LANES];
     for (k, value) in values.iter_mut().enumerate() {
         let left = if s[k] <= labels.centre[k] { u64::MAX } else { 0 };
-        let spread = select(left, labels.left[k], labels.right[k]);
-        *value = type_iii_b2((s[k] - labels.centre[k]).abs() / spread);
+        let a2 = select(left, labels.left2[k], labels.right2[k]);
+        *value = type_iii_b2(s[k] - labels.centre[k], a2);
     }
     values
 }
@@ -696,6 +717,69 @@ mod tests {
         assert!((set.degree(1.0) - 1.0).abs() < 1e-15);
         assert!((set.degree(-1.0) - 0.5).abs() < 1e-15); // (c − s)/a_L = 1
         assert!((set.degree(1.5) - 0.5).abs() < 1e-15); // (s − c)/a_R = 1
+    }
+
+    /// TYPE III, b = 2 as `a² / (a² + d²)` is the quotient form `1/(1 + (d/a)²)` of (14) within 4 units in the
+    /// last place (or both below the smallest normal number), over the whole range of spreads, in f64 and f32
+    /// against f64; where `d²` overflows the degree is 0 and the quotient below ε².
+    #[test]
+    fn type_iii_b2_is_the_quotient_form() {
+        fn check<T: Real>(spreads: [T; 2], scale: f64) {
+            let shape = Shape::TypeIII { b: 2.0 };
+            let tolerance = 4.0 * T::default_epsilon().to_f64();
+            let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+            for &spread in &spreads {
+                let set = LrSet::symmetric(T::zero(), spread, Shape::TypeIII { b: T::lit(2.0) }).unwrap();
+                assert_eq!(set.degree(T::zero()), T::one());
+                assert_eq!(set.degree(T::max_value().unwrap()), T::zero());
+                for _ in 0..20_000 {
+                    seed ^= seed << 13;
+                    seed ^= seed >> 7;
+                    seed ^= seed << 17;
+                    // Distances from 2^-40 to 2^40 spreads, on either side.
+                    let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                    let sign = if seed & 1 == 0 { 1.0 } else { -1.0 };
+                    let s = T::lit(sign * spread.to_f64() * (2f64).powf(80.0 * u - 40.0));
+                    let z = s.to_f64() / spread.to_f64();
+                    let quotient = 1.0 / (1.0 + z * z);
+                    let degree = set.degree(s).to_f64();
+                    let error = (degree - quotient).abs();
+                    let epsilon = T::default_epsilon().to_f64();
+                    let within = if (s * s).is_finite() {
+                        error <= tolerance * quotient || (degree < scale && quotient < scale)
+                    } else {
+                        degree == 0.0 && quotient < epsilon * epsilon
+                    };
+                    assert!(
+                        within,
+                        "{shape:?}, spread {spread:?}, s {s:?}: {degree} against {quotient}"
+                    );
+                }
+            }
+        }
+        let (r64, r32) = (f64::MAX.sqrt(), f32::MAX.sqrt());
+        check::<f64>([4.0 / r64, f64::EPSILON * r64], f64::MIN_POSITIVE);
+        check::<f64>([0.3, 1.5], f64::MIN_POSITIVE);
+        check::<f32>([4.0 / r32, f32::EPSILON * r32], f64::from(f32::MIN_POSITIVE));
+        check::<f32>([0.3, 1.5], f64::from(f32::MIN_POSITIVE));
+    }
+
+    #[test]
+    fn spreads_outside_their_range_name_the_parameter() {
+        let shape = Shape::TypeIII { b: 2.0 };
+        let root = f64::MAX.sqrt();
+        let (min, max) = (4.0 / root, f64::EPSILON * root);
+        assert!(LrSet::new(0.0, min, max, shape).is_ok());
+        let range = |name, value| Err(Error::OutOfRange { name, value, min, max });
+        assert_eq!(LrSet::new(0.0, 1e139, 1.0, shape), range("left spread a_L", 1e139));
+        assert_eq!(LrSet::new(0.0, 1.0, 1e-160, shape), range("right spread a_R", 1e-160));
+        assert!(matches!(
+            LrSet::<f32>::new(0.0, 1.0, 1e13, Shape::TypeIII { b: 2.0 }),
+            Err(Error::OutOfRange {
+                name: "right spread a_R",
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -408,14 +408,14 @@ impl Lanes {
         let lanes = if slots.iter().all(|&label| lr(label).is_some()) {
             let mut constants = LrLanes {
                 centre: [0.0; LANES],
-                left: [1.0; LANES],
-                right: [1.0; LANES],
+                left2: [1.0; LANES],
+                right2: [1.0; LANES],
             };
             for (j, &label) in slots.iter().enumerate() {
                 let set = lr(label)?;
                 constants.centre[j] = set.centre().to_f64();
-                constants.left[j] = set.left().to_f64();
-                constants.right[j] = set.right().to_f64();
+                constants.left2[j] = set.left().to_f64() * set.left().to_f64();
+                constants.right2[j] = set.right().to_f64() * set.right().to_f64();
             }
             Self::Lr(constants)
         } else {

@@ -227,16 +227,16 @@ impl Shape {
 /// centre : float
 ///     The centre ``c``, finite.
 /// left : float
-///     The left spread ``a_L > 0``.
+///     The left spread ``a_L``, in ``[3.0e-154, 3.0e138]`` (``[4/sqrt(MAX), eps sqrt(MAX)]`` of ``float``).
 /// right : float
-///     The right spread ``a_R > 0``.
+///     The right spread ``a_R``, in the same range.
 /// shape : Shape
 ///     The shape ``L = R``.
 ///
 /// Raises
 /// ------
 /// DesignError
-///     If a spread is ``<= 0`` or the shape is invalid.
+///     If a spread is ``<= 0`` or outside its range, or the shape is invalid.
 /// NonFiniteError
 ///     If a parameter is NaN or infinite.
 ///
