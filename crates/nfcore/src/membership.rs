@@ -413,9 +413,9 @@ impl<T: Real> LrSet<T> {
     }
 }
 
-/// A spread of an LR set: positive and in `[4/√MAX, ε √MAX]` of `T` (f64: 3.0e-154 to 3.0e138, f32: 2.2e-19 to
-/// 2.2e12), where [`type_iii_b2`]'s square of it is a normal number and `a² + d²` overflows only where the degree
-/// is below ε².
+/// A spread of an LR set: positive and in `[4/√MAX, ε √MAX]` of `T` (f64: 2.98e-154 to 2.98e138, f32: 2.17e-19
+/// to 2.20e12), where [`type_iii_b2`]'s square of it is a normal number and `a² + d²` overflows only where the
+/// degree is below ε².
 fn spread<T: Real>(name: &'static str, value: T) -> Result<T> {
     positive(name, value)?;
     let root = T::max_value().unwrap_or_else(T::one).sqrt();

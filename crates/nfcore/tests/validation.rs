@@ -254,7 +254,7 @@ proptest! {
     fn degrees_are_in_the_unit_interval_over_the_whole_range(
         s in wide(),
         centre in wide(),
-        spread in 3.0e-154f64..3.0e138, // LrSet's range of spreads
+        spread in 3.0e-154f64..2.9e138, // LrSet's range of spreads
         level in prop_oneof![Just(0.0), Just(1.0), Just(5e-324), 0.0f64..=1.0],
     ) {
         let shape = Shape::TypeIII { b: 2.0 };

@@ -227,7 +227,7 @@ impl Shape {
 /// centre : float
 ///     The centre ``c``, finite.
 /// left : float
-///     The left spread ``a_L``, in ``[3.0e-154, 3.0e138]`` (``[4/sqrt(MAX), eps sqrt(MAX)]`` of ``float``).
+///     The left spread ``a_L``, in ``[2.98e-154, 2.98e138]`` (``[4/sqrt(MAX), eps sqrt(MAX)]`` of ``float``).
 /// right : float
 ///     The right spread ``a_R``, in the same range.
 /// shape : Shape
