@@ -1,8 +1,8 @@
 //! A value on its own cache lines: with `std` (the hosts), [`Aligned`] starts on a 64-byte boundary, so that the
 //! step's vector loads and stores of its columns do not straddle two lines by where the controller happens to lie
-//! in memory. A robot step measured 520 or 600 ns with the same code as its stack moved by 16 bytes, 470 ns with
-//! its buffers aligned (BENCHMARKS.md, "Buffers on their own cache lines"). The `no_std` targets (no cache, no
-//! vector unit) keep the value's own alignment and spend no RAM on padding.
+//! in memory, which made the same build's step faster or slower from one process to the next (BENCHMARKS.md,
+//! "Buffers on their own cache lines"). The `no_std` targets (no cache, no vector unit) keep the value's own
+//! alignment and spend no RAM on padding.
 
 use core::fmt;
 use core::ops::{Deref, DerefMut};
