@@ -82,14 +82,33 @@ pub enum Error {
     Missing(&'static str),
 }
 
+/// A value in a message: as written (`0.5`, `1000`) between 1e-4 and 1e16, in exponent form beyond
+/// (`2.9833362924800834e-154`) rather than in hundreds of digits.
+struct Number(f64);
+
+impl fmt::Display for Number {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let magnitude = self.0.abs();
+        if magnitude == 0.0 || (1e-4..1e16).contains(&magnitude) || !magnitude.is_finite() {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Error::NonFinite(name) => write!(f, "`{name}` must be finite (got NaN or infinity)"),
             Error::NonPositive(name) => write!(f, "`{name}` must be strictly positive"),
-            Error::OutOfRange { name, value, min, max } => {
-                write!(f, "`{name}` = {value} is outside the allowed range [{min}, {max}]")
-            }
+            Error::OutOfRange { name, value, min, max } => write!(
+                f,
+                "`{name}` = {} is outside the allowed range [{}, {}]",
+                Number(value),
+                Number(min),
+                Number(max)
+            ),
             Error::Dimension { name, expected, found } => write!(f, "`{name}` has size {found}, expected {expected}"),
             Error::Infeasible { rho, gamma_star } => write!(
                 f,

@@ -773,6 +773,19 @@ mod tests {
         let range = |name, value| Err(Error::OutOfRange { name, value, min, max });
         assert_eq!(LrSet::new(0.0, 1e139, 1.0, shape), range("left spread a_L", 1e139));
         assert_eq!(LrSet::new(0.0, 1.0, 1e-160, shape), range("right spread a_R", 1e-160));
+        // The message gives the extremes in exponent form, the ordinary values as written.
+        assert_eq!(
+            LrSet::new(0.0, 1e139, 1.0, shape).unwrap_err().to_string(),
+            format!("`left spread a_L` = 1e139 is outside the allowed range [{min:e}, {max:e}]")
+        );
+        let message = Error::OutOfRange {
+            name: "x",
+            value: 2.5,
+            min: 0.0,
+            max: 1000.0,
+        }
+        .to_string();
+        assert_eq!(message, "`x` = 2.5 is outside the allowed range [0, 1000]");
         assert!(matches!(
             LrSet::<f32>::new(0.0, 1.0, 1e13, Shape::TypeIII { b: 2.0 }),
             Err(Error::OutOfRange {
