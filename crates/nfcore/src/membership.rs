@@ -353,8 +353,8 @@ impl<T: Real> LrSet<T> {
     ///
     /// # Errors
     /// [`Error::NonFinite`] for a non-finite centre, [`Error::NonPositive`] for a spread `≤ 0`,
-    /// [`Error::OutOfRange`] for a spread whose square is not a normal number of `T` (see [`Self::degree`]), and
-    /// the errors of [`Shape::validate`].
+    /// [`Error::OutOfRange`] for a spread outside `[4/√MAX, ε √MAX]` of `T` (the range the paper's labels are
+    /// computed in, see [`Self::degree`]), and the errors of [`Shape::validate`].
     pub fn new(centre: T, left: T, right: T, shape: Shape<T>) -> Result<Self> {
         finite("centre", centre)?;
         spread("left spread a_L", left)?;
@@ -434,7 +434,7 @@ fn spread<T: Real>(name: &'static str, value: T) -> Result<T> {
 
 /// TYPE III with `b = 2` of (14), the paper's labels (23), at the distance `d` from the centre of a side of
 /// squared spread `a2`: `1/(1 + (d/a)²)` as `a² / (a² + d²)`, one division where the quotient form takes two in a
-/// row (within a few units in the last place of it). `a²` is normal (see [`LrSet::new`]); `d²` may overflow to
+/// row (within 4 units in the last place of it). `a²` is normal (see [`LrSet::new`]); `d²` may overflow to
 /// `+∞` (the degree is 0) and NaN stays NaN.
 #[inline(always)]
 fn type_iii_b2<T: Real>(d: T, a2: T) -> T {
