@@ -725,8 +725,8 @@ mod tests {
     #[test]
     fn type_iii_b2_is_the_quotient_form() {
         fn check<T: Real>(spreads: [T; 2], scale: f64) {
-            let shape = Shape::TypeIII { b: 2.0 };
-            let tolerance = 4.0 * T::default_epsilon().to_f64();
+            let epsilon = T::default_epsilon().to_f64();
+            let tolerance = 4.0 * epsilon;
             let mut seed = 0x2545_f491_4f6c_dd1d_u64;
             for &spread in &spreads {
                 let set = LrSet::symmetric(T::zero(), spread, Shape::TypeIII { b: T::lit(2.0) }).unwrap();
@@ -744,16 +744,12 @@ mod tests {
                     let quotient = 1.0 / (1.0 + z * z);
                     let degree = set.degree(s).to_f64();
                     let error = (degree - quotient).abs();
-                    let epsilon = T::default_epsilon().to_f64();
                     let within = if (s * s).is_finite() {
                         error <= tolerance * quotient || (degree < scale && quotient < scale)
                     } else {
                         degree == 0.0 && quotient < epsilon * epsilon
                     };
-                    assert!(
-                        within,
-                        "{shape:?}, spread {spread:?}, s {s:?}: {degree} against {quotient}"
-                    );
+                    assert!(within, "{set:?} at {s:?}: {degree} against {quotient}");
                 }
             }
         }

@@ -411,11 +411,12 @@ impl Lanes {
                 left2: [1.0; LANES],
                 right2: [1.0; LANES],
             };
+            let square = |spread: T| spread.to_f64() * spread.to_f64();
             for (j, &label) in slots.iter().enumerate() {
                 let set = lr(label)?;
                 constants.centre[j] = set.centre().to_f64();
-                constants.left2[j] = set.left().to_f64() * set.left().to_f64();
-                constants.right2[j] = set.right().to_f64() * set.right().to_f64();
+                constants.left2[j] = square(set.left());
+                constants.right2[j] = square(set.right());
             }
             Self::Lr(constants)
         } else {
