@@ -15,7 +15,7 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 use crate::dims::dim;
 use crate::error::{Error, Result, same_size};
 #[cfg(feature = "std")]
-use crate::exp::{LANES, Labels, label_degrees};
+use crate::exp::{LANES, Labels, label_degrees, select};
 use crate::limits::MAX_RULES;
 use crate::membership::Membership;
 #[cfg(feature = "std")]
@@ -264,13 +264,16 @@ where
         {
             let lanes = self.lanes.as_ref()?;
             // Each input's value into its labels' lanes, which follow one another: every lane from the input's
-            // first on, by selects over all lanes (which vectorise), the later inputs over the earlier ones.
+            // first on, the later inputs over the earlier ones, by a select of bits with a mask from the lane's
+            // index. That compiles to whole-register blends and stores; `if k >= first` became a jump into a run
+            // of one-lane stores, and the kernel's vector loads of the lanes, unable to take their values from
+            // several pending stores, waited for them to reach the cache.
             let mut s = [0.0; LANES];
             let mut first = 0;
             for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
                 let value = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
                 for (k, lane) in s.iter_mut().enumerate() {
-                    *lane = if k >= first { value } else { *lane };
+                    *lane = select(0u64.wrapping_sub(u64::from(k >= first)), value, *lane);
                 }
                 first += count;
             }
