@@ -104,22 +104,22 @@ impl<T: Real> Deadzone<T> {
     }
 }
 
-/// One forward-Euler step of a component `θ` with rate `rate`, with the component-wise projection onto
-/// `|θ| ≤ bound + ε*`. Returns whether the projection changed the step.
+/// One forward-Euler step of a component `θ` by `step` (Δt times its rate, which has the rate's sign), with the
+/// component-wise projection onto `|θ| ≤ bound + ε*`. Returns whether the projection changed the step.
 ///
 /// Written with selects rather than early exits so that [`step_column`] vectorises; `1/ε*` and
 /// `M + ε*` come computed once from the caller, a multiplication instead of a division per component.
 #[inline(always)]
-fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: T, limit: T, dt: T) -> bool {
+fn step_componentwise<T: Real>(theta: &mut T, step: T, bound: T, inverse_layer: T, limit: T) -> bool {
     let value = *theta;
     let excess = value.abs() - bound;
     // `&`, not `&&`: both tests are cheap, and a branch would stop the loops from vectorising.
-    let outward = (excess > T::zero()) & (value * rate > T::zero());
+    let outward = (excess > T::zero()) & (value * step > T::zero());
     // min(excess/ε*, 1) as a select: the same value, but `min` does not vectorise on baseline x86-64.
     let depth = excess * inverse_layer;
     let depth = if depth < T::one() { depth } else { T::one() };
-    let rate = if outward { rate * (T::one() - depth) } else { rate };
-    let next = value + dt * rate;
+    let step = if outward { step * (T::one() - depth) } else { step };
+    let next = value + step;
     *theta = clamp_to_box(next, limit);
     outward | (next.abs() > limit)
 }
@@ -127,25 +127,18 @@ fn step_componentwise<T: Real>(theta: &mut T, rate: T, bound: T, inverse_layer: 
 /// [`step_componentwise`] of a component beyond its bound (`|θ| > bound`) on `no_std` targets (no vector unit): the
 /// same value, and whether the projection changed the step and whether the component ends beyond the bound,
 /// decided by the direction first.
-/// Moving outward, its rate is scaled by `1 − min(depth, 1) ≥ 0`, so it moves outward or stays and ends beyond the
-/// bound (clamped, at `bound + ε*`, which the caller's test of the rates makes larger than the bound): no test of
+/// Moving outward, its step is scaled by `1 − min(depth, 1) ≥ 0`, so it moves outward or stays and ends beyond the
+/// bound (clamped, at `bound + ε*`, which the caller's test of the steps makes larger than the bound): no test of
 /// its end but the clamp's. Moving inward it takes the plain step, the projection acting only through the clamp.
 /// The clamp is taken only when the step leaves the widened box (or is NaN, which the clamp puts on `−limit` as
 /// before).
 #[inline(always)]
-fn step_outside_directed<T: Real>(
-    theta: &mut T,
-    rate: T,
-    bound: T,
-    inverse_layer: T,
-    limit: T,
-    dt: T,
-) -> (usize, usize) {
+fn step_outside_directed<T: Real>(theta: &mut T, step: T, bound: T, inverse_layer: T, limit: T) -> (usize, usize) {
     let value = *theta;
-    if value * rate > T::zero() {
+    if value * step > T::zero() {
         let depth = (value.abs() - bound) * inverse_layer;
         let depth = if depth < T::one() { depth } else { T::one() };
-        let next = value + dt * (rate * (T::one() - depth));
+        let next = value + step * (T::one() - depth);
         // Inside [−limit, limit] the clamp is the identity; out of line, it stays a branch the usual step skips
         // (selected, it cost 14 instructions a component on a Cortex-M4F).
         *theta = if next.abs() <= limit {
@@ -155,7 +148,7 @@ fn step_outside_directed<T: Real>(
         };
         (1, 1)
     } else {
-        let next = value + dt * rate;
+        let next = value + step;
         if next.abs() <= limit {
             *theta = next;
             (0, usize::from(next.abs() > bound))
@@ -183,11 +176,11 @@ fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
 }
 
 /// One column of the component-wise update: [`step_componentwise`] for every component of `values` with the
-/// matching rate of `rates`; returns how many the projection changed. `top` is an upper bound on every `|θ_k|`
-/// before the step (see [`Inside`]), and is set for after it.
+/// matching step of `steps` (Δt times its rate); returns how many the projection changed. `top` is an upper bound
+/// on every `|θ_k|` before the step (see [`Inside`]), and is set for after it.
 ///
 /// The box is tested once per column rather than per component: when the column is inside (`top ≤ bound`) and
-/// `rate_bound` (an upper bound on every `|rate|`) cannot carry a component past `bound + ε*` in one step, no
+/// `step_bound` (an upper bound on every `|step|`) cannot carry a component past `bound + ε*`, no
 /// component moves outward beyond its bound and none reaches the clamp, so the projection is the identity and the
 /// step is the plain Euler step, bit for bit the value the projected form computes. When the bound moved by the
 /// step still lies inside the box, it is the new `top` and no component is tested at all; otherwise the step
@@ -196,14 +189,13 @@ fn clamp_to_box<T: Real>(value: T, limit: T) -> T {
 #[inline(always)]
 fn step_column<T: Real>(
     values: &mut [T],
-    rates: impl Iterator<Item = T>,
-    rate_bound: T,
+    steps: impl Iterator<Item = T>,
+    step_bound: T,
     top: &mut T,
     bound: T,
     layer: T,
-    dt: T,
 ) -> usize {
-    step_column_pair(values, None, rates, rate_bound, top, bound, layer, dt, COUNTS)
+    step_column_pair(values, None, steps, step_bound, top, bound, layer, COUNTS)
 }
 
 /// The measure of the tested plain step (see [`Ends`]): counts on the hosts, the largest end on `no_std` targets.
@@ -213,40 +205,40 @@ const COUNTS: bool = cfg!(feature = "std");
 /// the symmetric variant's column ω_ji, which takes the values of ω_ij in the same pass; the form of the tested
 /// plain step's measure chosen by `counts` ([`COUNTS`] but in the tests, which run both).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // The column, its mirror, its rates and bound, its top, the box, the measure.
+#[allow(clippy::too_many_arguments)] // The column, its mirror, its steps and bound, its top, the box, the measure.
 fn step_column_pair<T: Real>(
     values: &mut [T],
     mirror: Option<&mut [T]>,
-    rates: impl Iterator<Item = T>,
-    rate_bound: T,
+    steps: impl Iterator<Item = T>,
+    step_bound: T,
     top: &mut T,
     bound: T,
     layer: T,
-    dt: T,
     counts: bool,
 ) -> usize {
     let limit = bound + layer;
-    // The margin covers the rounding of each rate (a sum of at most two products), of the step and of this test.
+    // The margin covers the rounding of each step (a sum of at most two products), of its sum with θ_k and of
+    // this test.
     let margin = T::one() + T::lit(16.0) * T::default_epsilon();
-    let reach = (*top + dt * rate_bound) * margin;
+    let reach = (*top + step_bound) * margin;
     let slack = slack_level(bound);
     // How many components end outside the box, in the paths below the tested plain step (an `|=` of comparisons
     // vectorises worse than a count).
     let mut outside = 0;
     let mut projected = 0;
     if *top <= bound && reach <= bound {
-        // |θ_k| ≤ top ≤ bound and |rate| ≤ rate_bound, so |θ_k + Δt rate| ≤ reach ≤ bound: no test needed.
+        // |θ_k| ≤ top ≤ bound and |step| ≤ step_bound, so |θ_k + step| ≤ reach ≤ bound: no test needed.
         match mirror {
             Some(mirror) => {
-                for ((value, other), rate) in values.iter_mut().zip(mirror.iter_mut()).zip(rates) {
-                    let next = *value + dt * rate;
+                for ((value, other), step) in values.iter_mut().zip(mirror.iter_mut()).zip(steps) {
+                    let next = *value + step;
                     *value = next;
                     *other = next;
                 }
             }
             None => {
-                for (value, rate) in values.iter_mut().zip(rates) {
-                    *value += dt * rate;
+                for (value, step) in values.iter_mut().zip(steps) {
+                    *value += step;
                 }
             }
         }
@@ -254,20 +246,20 @@ fn step_column_pair<T: Real>(
         return 0;
     }
     if *top <= bound && reach <= limit {
-        // |θ_k + Δt rate| ≤ reach ≤ bound + ε*: no clamp needed, each end measured for the next `top`.
+        // |θ_k + step| ≤ reach ≤ bound + ε*: no clamp needed, each end measured for the next `top`.
         let mut ends = Ends::new(counts);
         match mirror {
             Some(mirror) => {
-                for ((value, other), rate) in values.iter_mut().zip(mirror.iter_mut()).zip(rates) {
-                    let next = *value + dt * rate;
+                for ((value, other), step) in values.iter_mut().zip(mirror.iter_mut()).zip(steps) {
+                    let next = *value + step;
                     *value = next;
                     *other = next;
                     ends.add(next.abs(), bound, slack);
                 }
             }
             None => {
-                for (value, rate) in values.iter_mut().zip(rates) {
-                    let next = *value + dt * rate;
+                for (value, step) in values.iter_mut().zip(steps) {
+                    let next = *value + step;
                     *value = next;
                     ends.add(next.abs(), bound, slack);
                 }
@@ -276,10 +268,10 @@ fn step_column_pair<T: Real>(
         *top = ends.top(bound, slack);
         return 0;
     }
-    if (bound + dt * rate_bound) * margin <= limit {
+    if (bound + step_bound) * margin <= limit {
         // Some component may lie beyond its bound (`top > bound`, as `reach ≤ limit` would hold otherwise): those
         // take the projected form, every other one the plain step (|θ_k| ≤ bound, so it does not move outward and
-        // |θ_k + Δt rate| ≤ (bound + Δt rate bound)(1 + 16ε) ≤ bound + ε*), the value the
+        // |θ_k + step| ≤ (bound + step bound)(1 + 16ε) ≤ bound + ε*), the value the
         // projected form computes for it. The usual case once a column has left M: a few components outside.
         // On `no_std` targets (no vector unit) the components that were inside are tested only when none of the
         // others still lies outside, in a second pass: a step of the pendulum's column of spreads with ten
@@ -287,21 +279,21 @@ fn step_column_pair<T: Real>(
         // component keeps the loop out of the vector unit: every component takes the projected form there (a
         // robot step with its five columns at the box's edge, 19 775 → 14 460 instructions).
         (projected, outside) = if cfg!(feature = "std") {
-            step_projected(values, rates, bound, layer, dt)
+            step_projected(values, steps, bound, layer)
         } else {
-            step_partly_outside(values, rates, bound, layer, dt)
+            step_partly_outside(values, steps, bound, layer)
         };
     } else if *top <= bound {
         // |θ_k| ≤ top ≤ bound: no component lies beyond its bound, so none moves outward and the projection is the
         // identity; only the clamp can act. The projected form's values and count, without its other tests.
-        for (value, rate) in values.iter_mut().zip(rates) {
-            let next = *value + dt * rate;
+        for (value, step) in values.iter_mut().zip(steps) {
+            let next = *value + step;
             *value = clamp_to_box(next, limit);
             projected += usize::from(next.abs() > limit);
             outside += usize::from(value.abs() > bound);
         }
     } else {
-        (projected, outside) = step_projected(values, rates, bound, layer, dt);
+        (projected, outside) = step_projected(values, steps, bound, layer);
     }
     // Not tested against the slack level (a column at the box's edge would pay for it on every step): the next
     // step tests the column again if it is inside.
@@ -364,24 +356,18 @@ impl<T: Real> Ends<T> {
 /// The projected form, [`step_componentwise`], of every component of a column, in selects, which vectorise:
 /// returns how many components the projection changed and how many end outside the bound.
 #[inline(always)]
-fn step_projected<T: Real>(
-    values: &mut [T],
-    rates: impl Iterator<Item = T>,
-    bound: T,
-    layer: T,
-    dt: T,
-) -> (usize, usize) {
+fn step_projected<T: Real>(values: &mut [T], steps: impl Iterator<Item = T>, bound: T, layer: T) -> (usize, usize) {
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
-    for (value, rate) in values.iter_mut().zip(rates) {
-        projected += usize::from(step_componentwise(value, rate, bound, inverse_layer, limit, dt));
+    for (value, step) in values.iter_mut().zip(steps) {
+        projected += usize::from(step_componentwise(value, step, bound, inverse_layer, limit));
         outside += usize::from(value.abs() > bound);
     }
     (projected, outside)
 }
 
 /// The column step of [`step_column_pair`] on `no_std` targets for a column with components beyond its bound and
-/// rates that cannot carry any other past `bound + ε*`: returns how many components the projection changed and
+/// steps that cannot carry any other past `bound + ε*`: returns how many components the projection changed and
 /// how many end outside the bound. A component beyond the bound takes [`step_outside_directed`], one inside the
 /// plain step, and only those that were beyond the bound have their ends tested, the others only when none of
 /// those still is (the second count is then zero exactly when no component ends outside, which is all the
@@ -389,21 +375,20 @@ fn step_projected<T: Real>(
 #[inline(always)]
 fn step_partly_outside<T: Real>(
     values: &mut [T],
-    rates: impl Iterator<Item = T>,
+    steps: impl Iterator<Item = T>,
     bound: T,
     layer: T,
-    dt: T,
 ) -> (usize, usize) {
     let (limit, inverse_layer) = (bound + layer, T::one() / layer);
     let (mut projected, mut outside) = (0, 0);
     // A branch per component, and the end of a component moving outward not tested (see `step_outside_directed`).
-    for (value, rate) in values.iter_mut().zip(rates) {
+    for (value, step) in values.iter_mut().zip(steps) {
         if value.abs() > bound {
-            let (changed, ends_outside) = step_outside_directed(value, rate, bound, inverse_layer, limit, dt);
+            let (changed, ends_outside) = step_outside_directed(value, step, bound, inverse_layer, limit);
             projected += changed;
             outside += ends_outside;
         } else {
-            *value += dt * rate;
+            *value += step;
         }
     }
     if outside == 0 {
@@ -414,7 +399,7 @@ fn step_partly_outside<T: Real>(
 }
 
 /// The level below the bound that a column's components are tested against when they are tested: a column whose
-/// components all lie below it takes that many plain steps, without a test, as its rates need to move a
+/// components all lie below it takes that many plain steps, without a test, as its steps need to move a
 /// component by the difference (an eighth of the bound).
 #[inline(always)]
 fn slack_level<T: Real>(bound: T) -> T {
@@ -644,9 +629,10 @@ where
 }
 
 /// The component-wise form of [`update`]: each column of θc, θa and ω stepped by [`step_column`] (the pair
-/// ω_ij, ω_ji of the symmetric variant by [`step_column_pair`]), the same operations in the same order as the
-/// radial form's loops with the projection component-wise. Reads the gains, signals and column bounds as slices
-/// indexed directly: nalgebra's iterators over the `n`-vectors and `n × n` matrices kept the robot's step
+/// ω_ij, ω_ji of the symmetric variant by [`step_column_pair`]). A column's rates are a constant `k` times its
+/// regressor `x_j` (a_j or s_j), so its Euler steps are taken as `(Δt k) x_j`: one multiplication a component
+/// fewer than `Δt (k x_j)`, which the radial form keeps (its rates have a second term). Reads the gains, signals
+/// and column bounds as slices indexed directly: nalgebra's iterators over the `n`-vectors and `n × n` matrices kept the robot's step
 /// (1 280 components, five columns) at some 1 200 instructions of bookkeeping besides its 1 800 of Euler steps.
 #[inline(always)]
 fn update_componentwise<T, N, P, K, L, M>(
@@ -689,10 +675,11 @@ where
         inside.credits.as_mut_slice(),
     );
     for c in 0..n * (n + 2) {
-        let (values, x, k, rate_bound, top, bound) = if c < n {
+        // k is Δt times the rate constant, so k x_j is the component's step.
+        let (values, x, k, step_bound, top, bound) = if c < n {
             let i = c;
             // A firing strength is at most 1, so |k a_j| ≤ |k|.
-            let k = centre_gain(at(gain_c, i)) * at(sigma, i);
+            let k = dt * (centre_gain(at(gain_c, i)) * at(sigma, i));
             let values = theta.theta_c.as_mut_slice().get_mut(i * m..(i + 1) * m);
             (values, column(i), k, k.abs(), top_c.get_mut(i), b.centres)
         } else if c < 2 * n {
@@ -702,24 +689,24 @@ where
             let i = c - n;
             // |k s_j| ≤ |k| s_max where the shape bounds its regressor (the paper's by 1/2); without a bound
             // (TYPE II and III, b < 1) the column always takes the projected form.
-            let k = at(gain_a, i) * at(sigma, i);
-            let rate_bound = spread_bound.map_or_else(|| T::max_value().unwrap_or_else(T::one), |s| k.abs() * s);
+            let k = dt * (at(gain_a, i) * at(sigma, i));
+            let step_bound = spread_bound.map_or_else(|| T::max_value().unwrap_or_else(T::one), |s| k.abs() * s);
             let s = layer_column(signals.spreads, m, strength_column(d.shared, i));
             let values = theta.theta_a.as_mut_slice().get_mut(i * m..(i + 1) * m);
-            (values, s, k, rate_bound, top_a.get_mut(i), b.spreads)
+            (values, s, k, step_bound, top_a.get_mut(i), b.spreads)
         } else {
             let own = c - 2 * n;
             let (i, j) = (own / n, own % n);
             if d.symmetric && i != j {
                 continue;
             }
-            let k = at(gain_w, j * n + i) * at(u, j) * at(sigma, i);
+            let k = dt * (at(gain_w, j * n + i) * at(u, j) * at(sigma, i));
             let values = theta.omega.as_mut_slice().get_mut(own * m..(own + 1) * m);
             (values, column(i), k, k.abs(), top_w.get_mut(j * n + i), b.credits)
         };
         if let (Some(values), Some(top)) = (values, top) {
-            let rates = x.iter().map(move |&xj| k * xj);
-            projected += step_column(values, rates, rate_bound, top, bound, layer, dt);
+            let steps = x.iter().map(move |&xj| k * xj);
+            projected += step_column(values, steps, step_bound, top, bound, layer);
         }
     }
 
@@ -744,21 +731,11 @@ where
             let a_j = column(j);
             let (g_ij, u_j) = (at(gain_w, j * n + i), at(u, j));
             let (g_ji, u_i, s_j) = (at(gain_w, i * n + j), at(u, i), at(sigma, j));
-            let (k_ij, k_ji) = (g_ij * u_j * s_i * half, g_ji * u_i * s_j * half);
-            let rates = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
-            let rate_bound = k_ij.abs() + k_ji.abs();
+            let (k_ij, k_ji) = (dt * (g_ij * u_j * s_i * half), dt * (g_ji * u_i * s_j * half));
+            let steps = a_i.iter().zip(a_j).map(move |(&a, &aj)| k_ij * a + k_ji * aj);
+            let step_bound = k_ij.abs() + k_ji.abs();
             if let Some(top) = top_w.get_mut(mirrored) {
-                projected += step_column_pair(
-                    values,
-                    Some(mirror),
-                    rates,
-                    rate_bound,
-                    top,
-                    b.credits,
-                    layer,
-                    dt,
-                    COUNTS,
-                );
+                projected += step_column_pair(values, Some(mirror), steps, step_bound, top, b.credits, layer, COUNTS);
                 let top = *top;
                 if let Some(other) = top_w.get_mut(own) {
                     *other = top;
@@ -892,7 +869,7 @@ mod tests {
         let mut theta = [1.9_f64];
         let mut top = 1.9;
         for _ in 0..100 {
-            step_column(&mut theta, [50.0].into_iter(), 50.0, &mut top, 2.0, 0.05, 0.01);
+            step_column(&mut theta, [0.5].into_iter(), 0.5, &mut top, 2.0, 0.05);
             assert!(theta[0].abs() <= top);
         }
         assert!(theta[0] <= 2.05 && theta[0] > 2.0);
@@ -900,7 +877,7 @@ mod tests {
         let before = theta[0];
         let mut top = unknown_top();
         assert_eq!(
-            step_column(&mut theta, [-1.0].into_iter(), 1.0, &mut top, 2.0, 0.05, 0.01),
+            step_column(&mut theta, [-0.01].into_iter(), 0.01, &mut top, 2.0, 0.05),
             0
         );
         assert_eq!(theta[0], before - 0.01);
@@ -908,7 +885,7 @@ mod tests {
 
     #[test]
     fn the_once_per_column_test_changes_no_bit() {
-        // Columns inside the box, some close to its edge, some below the slack level, with rates up to the bound,
+        // Columns inside the box, some close to its edge, some below the slack level, with steps up to the bound,
         // stepped many times: the plain Euler steps (taken while `top` says the column is inside, with or without
         // a test of the components) and the projected form (forced by an unknown `top`) agree bit for bit, and
         // `top` stays a bound on every component. Both measures of the tested plain step: the hosts' counts and
@@ -918,23 +895,21 @@ mod tests {
             let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
             let width = [1.0, 0.9, 0.5][seed as usize % 3];
             let start: Vec<f64> = (0..37).map(|k| width * bound * value(k)).collect();
-            let k = 40.0 * value(99);
-            let rates: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
+            let k = dt * (40.0 * value(99));
+            let steps: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
             let (mut plain, mut projected) = (start.clone(), start.clone());
             let mut top = start.iter().fold(0.0, |top: f64, v| top.max(v.abs()));
             for _ in 0..60 {
-                let rates_now = rates.iter().copied();
-                let counted =
-                    step_column_pair(&mut plain, None, rates_now, k.abs(), &mut top, bound, layer, dt, counts);
+                let steps_now = steps.iter().copied();
+                let counted = step_column_pair(&mut plain, None, steps_now, k.abs(), &mut top, bound, layer, counts);
                 let mut forced = unknown_top();
                 let expected = step_column(
                     &mut projected,
-                    rates.iter().copied(),
+                    steps.iter().copied(),
                     k.abs(),
                     &mut forced,
                     bound,
                     layer,
-                    dt,
                 );
                 assert_eq!(counted, expected);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -947,7 +922,7 @@ mod tests {
 
     #[test]
     fn a_column_partly_outside_projects_only_its_components_outside() {
-        // Columns with components beyond the bound (some in the boundary layer, some past it) and rates within
+        // Columns with components beyond the bound (some in the boundary layer, some past it) and steps within
         // the bound: each path of `step_column` against the projected form component by component, bit for bit.
         let (bound, layer, dt) = (2.0, 0.05, 1e-3);
         let limit = bound + layer;
@@ -955,15 +930,15 @@ mod tests {
             let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
             let start: Vec<f64> = (0..37).map(|k| (bound + 0.1) * value(k)).collect();
             let scale = if seed % 2 == 0 { 40.0 } else { 400.0 };
-            let k = scale * value(99);
-            let rates: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
+            let k = dt * (scale * value(99));
+            let steps: Vec<f64> = (0..37).map(|j| k * (0.5 + 0.5 * value(j + 50))).collect();
             let mut found = start.clone();
             let mut top = start.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let counted = step_column(&mut found, rates.iter().copied(), k.abs(), &mut top, bound, layer, dt);
+            let counted = step_column(&mut found, steps.iter().copied(), k.abs(), &mut top, bound, layer);
             let mut expected = start.clone();
             let mut count = 0;
-            for (v, &rate) in expected.iter_mut().zip(&rates) {
-                count += usize::from(step_componentwise(v, rate, bound, 1.0 / layer, limit, dt));
+            for (v, &step) in expected.iter_mut().zip(&steps) {
+                count += usize::from(step_componentwise(v, step, bound, 1.0 / layer, limit));
             }
             assert_eq!(found, expected);
             assert_eq!(counted, count);
@@ -971,8 +946,8 @@ mod tests {
             assert!(expected.iter().all(|v| v.abs() <= top));
             // The no_std targets' form, which tests only the ends of the components that were beyond the bound.
             let mut again = start.clone();
-            let (counted, outside) = step_partly_outside(&mut again, rates.iter().copied(), bound, layer, dt);
-            if start.iter().any(|v| v.abs() > bound) && (bound + dt * k.abs()) * (1.0 + 16.0 * f64::EPSILON) <= limit {
+            let (counted, outside) = step_partly_outside(&mut again, steps.iter().copied(), bound, layer);
+            if start.iter().any(|v| v.abs() > bound) && (bound + k.abs()) * (1.0 + 16.0 * f64::EPSILON) <= limit {
                 assert_eq!(again, expected);
                 assert_eq!(counted, count);
                 let ends_outside = expected.iter().filter(|v| v.abs() > bound).count();
@@ -983,7 +958,7 @@ mod tests {
 
     #[test]
     fn a_column_inside_the_box_is_only_clamped() {
-        // Columns inside the box with rates that carry some components past M + ε* (no rate bound claimed): the
+        // Columns inside the box with steps that carry some components past M + ε* (no step bound claimed): the
         // clamped Euler step (taken when the column is known inside) and the projected form (forced by an
         // unknown `top`) agree bit for bit, in the values, the count and the columns inside after the step.
         let (bound, layer, dt) = (2.0, 0.05, 1e-3);
@@ -991,13 +966,13 @@ mod tests {
         for seed in 0..200u32 {
             let value = |k: u32| f64::from((seed * 7919 + k * 104_729) % 2001) / 1000.0 - 1.0;
             let start: Vec<f64> = (0..37).map(|k| bound * value(k)).collect();
-            let rates: Vec<f64> = (0..37).map(|j| 400.0 * value(j + 50)).collect();
+            let steps: Vec<f64> = (0..37).map(|j| dt * (400.0 * value(j + 50))).collect();
             let (mut clamped, mut projected) = (start.clone(), start.clone());
             let (mut top_clamped, mut top_projected) = (start.iter().fold(0.0_f64, |m, v| m.max(v.abs())), f64::MAX);
             let unbounded = f64::MAX;
-            let rates = || rates.iter().copied();
-            let counted = step_column(&mut clamped, rates(), unbounded, &mut top_clamped, bound, layer, dt);
-            let expected = step_column(&mut projected, rates(), unbounded, &mut top_projected, bound, layer, dt);
+            let steps = || steps.iter().copied();
+            let counted = step_column(&mut clamped, steps(), unbounded, &mut top_clamped, bound, layer);
+            let expected = step_column(&mut projected, steps(), unbounded, &mut top_projected, bound, layer);
             assert_eq!(counted, expected);
             assert_eq!(clamped, projected);
             assert_eq!(top_clamped <= bound, top_projected <= bound);
