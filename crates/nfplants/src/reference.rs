@@ -97,8 +97,25 @@ impl<T: Real> Sinusoid<T> {
             2 => -(a * s + b * c),
             _ => b * s - a * c,
         };
-        let power = i32::try_from(order).unwrap_or(i32::MAX);
-        value * self.frequency.powi(power)
+        value * power(self.frequency, order)
+    }
+}
+
+/// `x^n` by binary powering: the multiplications of the run-time `powi` in its order, so that the value is the same
+/// whether or not the compiler knows `x` and `n`. It folds `powi` of constants to the correctly rounded power
+/// instead, which can differ in the last bit (1.3³: 2.197 folded, 2.1970000000000005 multiplied), and
+/// [`Reference::target`] of a constant reference would then differ from [`Reference::derivative`] in release builds.
+fn power<T: Real>(mut x: T, mut n: usize) -> T {
+    let mut result = T::one();
+    loop {
+        if n % 2 == 1 {
+            result *= x;
+        }
+        n /= 2;
+        if n == 0 {
+            return result;
+        }
+        x *= x;
     }
 }
 
@@ -186,6 +203,22 @@ mod tests {
             let expected = 1.7f64.powi(4) * y.derivative(0, t);
             assert!((y.derivative(4, t) - expected).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn power_multiplies_as_powi_at_run_time() {
+        // Against `powi` with its arguments hidden from the optimiser, so that it is not folded.
+        use std::hint::black_box;
+        for x in [1.3_f64, 0.25, 3.0, -1.7, 0.1, 12.345] {
+            for n in 0..12 {
+                let expected = black_box(x).powi(black_box(n));
+                assert_eq!(power(x, n as usize).to_bits(), expected.to_bits(), "{x}^{n}");
+            }
+        }
+        assert_eq!(
+            power(1.3_f32, 3).to_bits(),
+            black_box(1.3_f32).powi(black_box(3)).to_bits()
+        );
     }
 
     #[test]
