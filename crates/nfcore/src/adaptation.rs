@@ -632,8 +632,9 @@ where
 /// ω_ij, ω_ji of the symmetric variant by [`step_column_pair`]). A column's rates are a constant `k` times its
 /// regressor `x_j` (a_j or s_j), so its Euler steps are taken as `(Δt k) x_j`: one multiplication a component
 /// fewer than `Δt (k x_j)`, which the radial form keeps (its rates have a second term). Reads the gains, signals
-/// and column bounds as slices indexed directly: nalgebra's iterators over the `n`-vectors and `n × n` matrices kept the robot's step
-/// (1 280 components, five columns) at some 1 200 instructions of bookkeeping besides its 1 800 of Euler steps.
+/// and column bounds as slices indexed directly: nalgebra's iterators over the `n`-vectors and `n × n` matrices
+/// kept the robot's step (1 280 components, five columns) at some 1 200 instructions of bookkeeping besides its
+/// 1 800 of Euler steps.
 #[inline(always)]
 fn update_componentwise<T, N, P, K, L, M>(
     d: &Design<T, N, P, K, L, M>,

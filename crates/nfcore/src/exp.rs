@@ -161,6 +161,12 @@ pub(crate) fn select(mask: u64, a: f64, b: f64) -> f64 {
     f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
+/// The [`select`] mask of `condition`: all ones where it holds, zero where it does not.
+#[inline(always)]
+pub(crate) fn mask(condition: bool) -> u64 {
+    0_u64.wrapping_sub(u64::from(condition))
+}
+
 /// The number of labels [`label_degrees`] evaluates together: the robot's four inputs of four labels.
 pub(crate) const LANES: usize = 16;
 
@@ -184,11 +190,11 @@ pub(crate) fn label_degrees(labels: &Labels, s: &[f64; LANES]) -> [f64; LANES] {
     // the lanes out of vector registers.
     let mut values = [0.0; LANES];
     let mut masks = [0_u64; LANES];
-    for (k, (value, mask)) in values.iter_mut().zip(masks.iter_mut()).enumerate() {
+    for (k, (value, gaussian)) in values.iter_mut().zip(masks.iter_mut()).enumerate() {
         let d = s[k] - labels.centre[k];
         let z = d / labels.divisor[k];
-        *mask = if labels.gaussian[k] { u64::MAX } else { 0 };
-        *value = select(*mask, -z * z, labels.slope[k] * d);
+        *gaussian = mask(labels.gaussian[k]);
+        *value = select(*gaussian, -z * z, labels.slope[k] * d);
     }
     if multiversion::target::target_cfg_f!(target_feature = "fma") {
         exp_lanes_fused(&mut values);

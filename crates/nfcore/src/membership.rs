@@ -15,7 +15,7 @@
 
 use crate::error::{Error, Result, finite, positive};
 #[cfg(feature = "std")]
-use crate::exp::{LANES, select};
+use crate::exp::{LANES, mask, select};
 use crate::real::Real;
 
 /// The shape function `L = R` of an LR set, (14).
@@ -461,7 +461,7 @@ pub(crate) struct LrLanes {
 pub(crate) fn lr_degrees(labels: &LrLanes, s: &[f64; LANES]) -> [f64; LANES] {
     let mut values = [0.0; LANES];
     for (k, value) in values.iter_mut().enumerate() {
-        let left = if s[k] <= labels.centre[k] { u64::MAX } else { 0 };
+        let left = mask(s[k] <= labels.centre[k]);
         let a2 = select(left, labels.left2[k], labels.right2[k]);
         *value = type_iii_b2(s[k] - labels.centre[k], a2);
     }

@@ -15,7 +15,7 @@ use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 use crate::dims::dim;
 use crate::error::{Error, Result, same_size};
 #[cfg(feature = "std")]
-use crate::exp::{LANES, Labels, label_degrees, select};
+use crate::exp::{LANES, Labels, label_degrees, mask, select};
 use crate::limits::MAX_RULES;
 use crate::membership::Membership;
 #[cfg(feature = "std")]
@@ -273,7 +273,7 @@ where
             for (&input, &count) in self.inputs.as_slice().iter().zip(self.counts.as_slice()) {
                 let value = state.get(input).copied().unwrap_or_else(T::zero).to_f64();
                 for (k, lane) in s.iter_mut().enumerate() {
-                    *lane = select(0u64.wrapping_sub(u64::from(k >= first)), value, *lane);
+                    *lane = select(mask(k >= first), value, *lane);
                 }
                 first += count;
             }
